@@ -1,0 +1,37 @@
+# The two commands of the README. Both create the virtual environment when it is missing.
+VENV    ?= .venv
+PYTHON  ?= python3
+BIN     := $(VENV)/bin
+STAMP   := $(VENV)/.tdex-installed
+
+.PHONY: demo test lint bench-ingest clean system-deps
+
+demo: $(STAMP)
+	$(BIN)/tdex demo
+
+test: $(STAMP) system-deps lint
+	$(BIN)/python -m pytest --cov=tdex_data --cov=pipelines --cov-report=term:skip-covered
+
+lint: $(STAMP)
+	$(BIN)/ruff check .
+	$(BIN)/ruff format --check .
+	$(BIN)/mypy
+
+bench-ingest: $(STAMP)
+	$(BIN)/python benchmarks/ingest.py
+
+# torchcodec (LeRobot's fast video decoder) needs FFmpeg's shared libraries from Debian.
+system-deps:
+	@command -v ffmpeg >/dev/null 2>&1 || { \
+	  echo "installing ffmpeg (needed by torchcodec)"; \
+	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq ffmpeg >/dev/null; }
+
+$(STAMP): pyproject.toml
+	@$(PYTHON) -c 'import sys; sys.exit(0 if sys.version_info[:2] == (3, 12) else "tdex needs Python 3.12 (see .python-version); found " + sys.version.split()[0])'
+	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet -e '.[dev]'
+	touch $(STAMP)
+
+clean:
+	rm -rf outputs .pytest_cache .mypy_cache .ruff_cache .coverage

@@ -1,0 +1,100 @@
+"""The `tdex` command: one sub-command per stage.
+
+    tdex synth    --out=DIR --kind=play|demo --recordings=N --seconds=S --seed=K [--cameras=2]
+    tdex ingest   --raw-root=DIR --output-root=DIR --repo-id=USER/NAME --kind=play|demo [...]
+    tdex validate DATASET_ROOT
+    tdex info     DATASET_ROOT
+    tdex demo
+
+Errors of the toolkit's own kinds are printed as one line, with exit status 1.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from pipelines.options import add_dataclass_arguments, dataclass_from_args
+from tdex_data.errors import TdexError
+
+
+def _parser() -> argparse.ArgumentParser:
+    from pipelines.demo import DemoConfig
+    from tdex_data.config import IngestConfig
+    from tdex_data.synth import SynthConfig
+
+    parser = argparse.ArgumentParser(
+        prog="tdex",
+        description="Tactile teleoperation recordings -> LeRobot datasets (T-Dex).",
+        epilog="Run 'tdex COMMAND --help' for the options of a command.",
+    )
+    commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    synth = commands.add_parser(
+        "synth",
+        help="write synthetic raw recordings (Open-Teach layout)",
+        description="Write physically plausible synthetic recordings in the Open-Teach layout.",
+    )
+    add_dataclass_arguments(synth, SynthConfig)
+    ingest = commands.add_parser(
+        "ingest",
+        help="raw recordings -> LeRobot v3.0 dataset",
+        description="Align, subsample and write a folder of raw recordings as one LeRobot v3.0 dataset "
+        "(one episode per recording). Unset options take the defaults of datasets/<kind>.json.",
+    )
+    add_dataclass_arguments(ingest, IngestConfig)
+    validate = commands.add_parser(
+        "validate",
+        help="re-check a dataset (exit 1 on any defect)",
+        description="Check schema, lineage, stats and video frame counts of a dataset, and that LeRobot loads it.",
+    )
+    validate.add_argument("root", type=Path, metavar="DATASET_ROOT")
+    info = commands.add_parser(
+        "info",
+        help="describe a dataset",
+        description="Print episodes, frames, features, source recordings and ingestion settings of a dataset.",
+    )
+    info.add_argument("root", type=Path, metavar="DATASET_ROOT")
+    demo = commands.add_parser(
+        "demo",
+        help="synthesize, ingest and validate a small play and demo set",
+        description="The main job on an embedded default (what 'make demo' runs).",
+    )
+    add_dataclass_arguments(demo, DemoConfig)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    try:
+        if args.command == "synth":
+            from pipelines import synth
+            from tdex_data.synth import SynthConfig
+
+            return synth.run(dataclass_from_args(SynthConfig, args))
+        if args.command == "ingest":
+            from pipelines import ingest
+            from tdex_data.config import IngestConfig
+
+            return ingest.run(dataclass_from_args(IngestConfig, args))
+        if args.command == "validate":
+            from pipelines import validate
+
+            return validate.run(args.root)
+        if args.command == "info":
+            from pipelines import info
+
+            return info.run(args.root)
+        from pipelines import demo
+
+        return demo.run(dataclass_from_args(demo.DemoConfig, args))
+    except TdexError as exc:
+        print(f"tdex {args.command}: error: {exc}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print(f"tdex {args.command}: interrupted; nothing was written", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())
