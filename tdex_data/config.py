@@ -51,18 +51,37 @@ def parse_cameras(value: str | list[int] | None) -> list[int] | None:
 
 @dataclass
 class VideoConfig:
-    """How camera frames are encoded; the defaults are LeRobot 0.6's (libsvtav1, crf 30, gop 2)."""
+    """How camera frames are encoded.
 
-    # codec name as LeRobot spells it: libsvtav1, h264, hevc or libaom-av1
-    vcodec: str = field(default="libsvtav1", metadata={"help": "video codec (LeRobot names)"})
+    The default is H.264 (libx264, preset veryfast, crf 23, keyframe every 2 frames), not
+    LeRobot 0.6's AV1 default (libsvtav1 preset 12, crf 30): on 2 cores it encodes 640x480
+    about 6x faster (3.3 vs 20 ms per frame on one thread) at equal or better fidelity
+    (worst-frame PSNR 44.5 vs 43.0 dB on synthetic footage) for ~1.2x the bytes, and LeRobot
+    decodes both. ``--video.vcodec=libsvtav1 --video.crf=30 --video.preset=12`` gives LeRobot's.
+    """
+
+    # codec name as LeRobot spells it: h264, libsvtav1, hevc or libaom-av1
+    vcodec: str = field(default="h264", metadata={"help": "video codec (LeRobot names: h264, libsvtav1, ...)"})
     # pixel format of the stored video
     pix_fmt: str = field(default="yuv420p", metadata={"help": "pixel format of the stored video"})
     # constant rate factor: lower is better quality and bigger files
-    crf: int = field(default=30, metadata={"help": "constant rate factor (lower = better, bigger)"})
+    crf: int = field(default=23, metadata={"help": "constant rate factor (lower = better, bigger)"})
     # keyframe interval in frames; small values keep random access cheap for training
     gop: int = field(default=2, metadata={"help": "keyframe interval (frames)"})
-    # encoder speed preset (libsvtav1: 0-13, default 12 as LeRobot)
-    preset: int | None = field(default=None, metadata={"help": "encoder speed preset (codec default if unset)"})
+    # encoder speed preset: a name for h264/hevc (veryfast, ...), a number for libsvtav1 (0-13)
+    preset: str | None = field(default="veryfast", metadata={"help": "encoder speed preset"})
+
+    def lerobot_encoder(self) -> Any:
+        """These settings as LeRobot's `RGBEncoderConfig` (which checks them); `ConfigError` if unusable."""
+        from lerobot.configs.video import RGBEncoderConfig
+
+        preset: int | str | None = self.preset
+        if isinstance(preset, str) and preset.isdigit():
+            preset = int(preset)  # libsvtav1 takes a number
+        try:
+            return RGBEncoderConfig(vcodec=self.vcodec, pix_fmt=self.pix_fmt, g=self.gop, crf=self.crf, preset=preset)
+        except ValueError as exc:
+            raise ConfigError(f"--video options are not usable: {exc}") from exc
 
 
 @dataclass

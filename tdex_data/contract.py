@@ -130,12 +130,13 @@ def source_index_names(cameras: list[int]) -> list[str]:
     return [s.name for s in H5_STREAMS] + [camera_stream_name(c) for c in cameras]
 
 
-def dataset_features(cameras: list[int], height: int, width: int) -> dict[str, dict]:
-    """LeRobot feature spec of a tdex dataset with the given cameras.
+def dataset_features(camera_sizes: dict[int, tuple[int, int]]) -> dict[str, dict]:
+    """LeRobot feature spec of a tdex dataset with cameras ``{camera: (height, width)}``.
 
     Every array feature is 1-D (lerobot's edit tools reject N-D features) and no non-image
     feature has "image" in its name (lerobot would treat it as an image).
     """
+    cameras = sorted(camera_sizes)
     features: dict[str, dict] = {
         TACTILE: {"dtype": "float32", "shape": (TACTILE_DIM,), "names": tactile_names()},
         STATE: {"dtype": "float32", "shape": (STATE_DIM,), "names": STATE_NAMES},
@@ -150,6 +151,7 @@ def dataset_features(cameras: list[int], height: int, width: int) -> dict[str, d
         },
     }
     for camera in cameras:
+        height, width = camera_sizes[camera]
         features[camera_key(camera)] = {
             "dtype": "video",
             "shape": (height, width, 3),

@@ -195,7 +195,7 @@ def _recording_meta(summary: EpisodeSummary, plan: StepPlan, built: BuiltEpisode
     return {
         "episode_index": summary.episode_index,
         "folder": summary.recording,
-        "path": str(Path(plan.recording).resolve().relative_to(raw_root.resolve())),
+        "path": os.path.relpath(plan.recording, raw_root),  # lexical: a symlinked folder keeps its name
         "files_sha256": built.file_digests,
         "source_rows": plan.source_rows,
         "span": {"start": plan.span.start, "end": plan.span.end, "seconds": plan.span.seconds},
@@ -217,23 +217,18 @@ class _Ingestion:
     """The state of one ingestion run: the worker pool, the episodes in flight and the writer."""
 
     def __init__(self, cfg: ResolvedIngestConfig, recordings: list[RawRecording], staging: Path, progress: bool):
-        from lerobot.configs.video import RGBEncoderConfig
-
         self.cfg = cfg
         self.recordings = recordings
         self.cameras = sorted(cfg.cameras if cfg.cameras is not None else recordings[0].cameras())
         self.workers = min(cfg.workers or os.cpu_count() or 1, len(recordings))
-        video = cfg.video
-        self.encoder = RGBEncoderConfig(
-            vcodec=video.vcodec, pix_fmt=video.pix_fmt, g=video.gop, crf=video.crf, preset=video.preset
-        )
+        self.encoder = cfg.video.lerobot_encoder()
         self.settings = _video_settings(cfg, self.encoder, self.workers) if self.cameras else None
         self.work, self.staged = staging / "work", staging / "dataset"
         self.work.mkdir()
         self.report = IngestReport(root=cfg.output_root, repo_id=cfg.repo_id, settings=cfg.as_dict())
         self.recording_meta: list[dict[str, Any]] = []
         self.writer: Any = None  # LeRobotEpisodeWriter, created when the frame size is known
-        self.frame_size: tuple[int, int] | None = None
+        self.camera_sizes: dict[int, tuple[int, int]] = {}  # (height, width), fixed by the first recording
         self.in_flight: list[tuple[StepPlan, Future[BuiltEpisode] | None, list[CameraJob]]] = []
         context = multiprocessing.get_context("spawn")  # workers import only numpy, h5py and av
         self.progress_queue = context.Queue() if self.workers > 1 else None
@@ -265,13 +260,13 @@ class _Ingestion:
 
     def _submit(self, plan: StepPlan, index: int) -> None:
         for camera, size in plan.camera_sizes.items():
-            if self.frame_size is not None and size != self.frame_size:
+            known = self.camera_sizes.setdefault(camera, size)
+            if size != known:
                 raise RawFormatError(
                     plan.recording,
                     CAMERA_VIDEO_FILE.format(camera=camera),
-                    f"frames are {size[1]}x{size[0]} but the dataset's are {self.frame_size[1]}x{self.frame_size[0]}",
+                    f"frames are {size[1]}x{size[0]} but the dataset's are {known[1]}x{known[0]}",
                 )
-            self.frame_size = size
         self.bar.total += sum(plan.source_rows[camera_stream_name(c)] for c in self.cameras) or plan.num_steps
         self.bar.refresh()
         jobs = _camera_jobs(plan, self.cameras, self.work, index)
@@ -303,8 +298,7 @@ class _Ingestion:
         plan, future, jobs = self.in_flight.pop(0)
         built = self._result(plan, future, jobs)
         if self.writer is None:
-            height, width = self.frame_size if self.frame_size is not None else (0, 0)
-            features = dataset_features(self.cameras, height, width)
+            features = dataset_features(self.camera_sizes)
             self.writer = LeRobotEpisodeWriter(self.staged, self.cfg.repo_id, self.cfg.fps, features, self.encoder)
         index = self.writer.add_episode(built, self.cfg.task)
         summary = _episode_summary(index, plan)

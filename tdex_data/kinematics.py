@@ -19,6 +19,7 @@ import numpy as np
 from tdex_data.contract import FINGERTIP_ORDER, NUM_HAND_JOINTS
 
 KINEMATICS_FILE = Path(__file__).parent / "assets" / "allegro_right_hand_kinematics.json"
+FK_BLOCK_ROWS = 16384  # joint vectors transformed at once; keeps FK memory flat in recording length
 
 
 def _rpy_matrix(rpy: list[float]) -> np.ndarray:
@@ -78,15 +79,17 @@ class HandKinematics:
             raise ValueError(f"expected joint vectors of {NUM_HAND_JOINTS} values, got shape {q.shape}")
         q = np.clip(q, self.lower, self.upper)
         points = np.empty((len(q), len(self.fingers), 5, 3))
-        for f, finger in enumerate(self.fingers):
-            pose = np.broadcast_to(np.eye(4), (len(q), 4, 4))
-            for j, (origin, axis, joint) in enumerate(
-                zip(finger.origins, finger.axes, finger.joint_indices, strict=True)
-            ):
-                pose = pose @ origin
-                points[:, f, j] = pose[:, :3, 3]
-                pose = pose @ _axis_rotations(axis, q[:, joint])
-            points[:, f, 4] = (pose @ finger.tip)[:, :3, 3]
+        for start in range(0, len(q), FK_BLOCK_ROWS):  # blocks bound the (n, 4, 4) temporaries
+            block = q[start : start + FK_BLOCK_ROWS]
+            for f, finger in enumerate(self.fingers):
+                pose = np.broadcast_to(np.eye(4), (len(block), 4, 4))
+                for j, (origin, axis, joint) in enumerate(
+                    zip(finger.origins, finger.axes, finger.joint_indices, strict=True)
+                ):
+                    pose = pose @ origin
+                    points[start : start + len(block), f, j] = pose[:, :3, 3]
+                    pose = pose @ _axis_rotations(axis, block[:, joint])
+                points[start : start + len(block), f, 4] = (pose @ finger.tip)[:, :3, 3]
         return points
 
     def fingertips(self, q: np.ndarray) -> np.ndarray:

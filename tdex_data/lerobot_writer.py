@@ -3,7 +3,8 @@
 LeRobot's own `LeRobotDatasetMetadata` writes ``info.json``, ``stats.json``, the tasks and the
 episodes tables (``create``, ``save_episode_tasks``, ``save_episode``, ``update_video_info``,
 ``finalize``), and its stats functions compute the per-episode stats, so the metadata is exactly
-what LeRobot writes itself. What differs from `LeRobotDataset.add_frame`/`save_episode` is the
+what LeRobot writes itself (camera stats come from `image_stats`, exact on the same sampled
+frames LeRobot would use). What differs from `LeRobotDataset.add_frame`/`save_episode` is the
 bulk path: an episode's frames arrive as whole arrays, go to the data parquet in one write, and
 its videos arrive already encoded (streamed from the source by `tdex_data.video`) instead of
 as PNG files to re-encode. Episode videos are concatenated (no re-encode) into per-camera files
@@ -22,7 +23,7 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 from lerobot.configs.video import RGBEncoderConfig
-from lerobot.datasets.compute_stats import compute_episode_stats, get_feature_stats
+from lerobot.datasets.compute_stats import compute_episode_stats
 from lerobot.datasets.dataset_metadata import LeRobotDatasetMetadata
 from lerobot.datasets.feature_utils import get_hf_features_from_features
 from lerobot.datasets.io_utils import write_info
@@ -32,7 +33,6 @@ from tdex_data.contract import ROBOT_TYPE, camera_key
 from tdex_data.episode import BuiltEpisode
 
 MB = 1024 * 1024
-RGB_STATS_SCALE = 255.0  # LeRobot stores RGB stats in [0, 1]
 DATA_COMPRESSION = "snappy"  # as LeRobot's writer
 
 
@@ -89,7 +89,7 @@ class LeRobotEpisodeWriter:
             key = camera_key(camera)
             if video.frames != n:
                 raise ValueError(f"{key}: {video.frames} video frames for {n} steps")
-            stats[key] = self._video_stats(video.samples)
+            stats[key] = video.histogram.stats()
             metadata.update(self._queue_video(key, video.path))
         self.meta.save_episode(episode_index, n, [task], stats, metadata)
         self._frames += n
@@ -164,13 +164,6 @@ class LeRobotEpisodeWriter:
             self._data_writer = None
 
     # -- videos ----------------------------------------------------------------------------
-    @staticmethod
-    def _video_stats(samples: list[np.ndarray]) -> dict[str, np.ndarray]:
-        """Per-channel stats of sampled RGB frames, as LeRobot's `compute_episode_stats` gives them."""
-        frames = np.stack(samples)  # (k, 3, h, w) uint8
-        stats = get_feature_stats(frames, axis=(0, 2, 3), keepdims=True)
-        return {k: v if k == "count" else np.squeeze(v / RGB_STATS_SCALE, axis=0) for k, v in stats.items()}
-
     def _queue_video(self, key: str, path: Path) -> dict:
         state = self._videos[key]
         size = path.stat().st_size

@@ -23,7 +23,7 @@ from typing import Any
 import av
 import numpy as np
 
-from tdex_data.contract import SOURCE_INDEX, SOURCE_TIME, dataset_features
+from tdex_data.contract import SOURCE_INDEX, SOURCE_TIME, camera_key, dataset_features, source_index_names
 from tdex_data.dataset_columns import read_columns
 from tdex_data.errors import DatasetError
 from tdex_data.ingest_meta import column_digest, read_ingest_meta
@@ -110,9 +110,11 @@ def _video_keys(info: dict[str, Any]) -> list[str]:
 
 
 def _check_schema(info: dict[str, Any], meta: dict[str, Any], report: ValidationReport) -> None:
-    videos = _video_keys(info)
-    height, width = (info["features"][videos[0]]["shape"][:2]) if videos else (0, 0)
-    expected = dataset_features(meta["cameras"], height, width)
+    sizes = {}
+    for camera in meta["cameras"]:
+        shape = info["features"].get(camera_key(camera), {}).get("shape", (0, 0))
+        sizes[camera] = (int(shape[0]), int(shape[1]))
+    expected = dataset_features(sizes)
     for key, spec in expected.items():
         found = info["features"].get(key)
         if found is None:
@@ -138,7 +140,7 @@ def _check_lineage(
         report.problems.append(f"{len(episodes)} episodes but {len(recordings)} source recordings in meta")
     keys = list(recordings[0]["column_sha256"]) if recordings else []
     columns = read_columns(root, [*keys, "episode_index", "frame_index"])
-    names = dataset_features(meta["cameras"], 0, 0)[SOURCE_INDEX]["names"]
+    names = source_index_names(meta["cameras"])
     for recording, episode in zip(recordings, episodes, strict=False):
         index = episode["episode_index"]
         start, stop = episode["dataset_from_index"], episode["dataset_to_index"]

@@ -2,8 +2,8 @@
 
 The raw XVID video is decoded in order and each decoded frame is handed to the encoder once per
 step that uses it, with no colour conversion when the pixel formats agree. Only the current
-frame is in memory, so memory stays flat in the recording's length. A few frames, at the
-positions the caller asks for, are also returned as small RGB arrays for the dataset stats.
+frame is in memory, so memory stays flat in the recording's length. The frames at the positions
+the caller asks for are also converted to RGB and added to an exact histogram for the stats.
 """
 
 from __future__ import annotations
@@ -18,6 +18,8 @@ from typing import cast
 import av
 import numpy as np
 from av.video.stream import VideoStream
+
+from tdex_data.image_stats import RgbHistogram
 
 PROGRESS_EVERY = 256  # decoded frames between progress callbacks
 
@@ -42,7 +44,7 @@ class EncodedVideo:
     path: Path
     frames: int  # frames in the episode video (= steps)
     decoded: int  # frames decoded from the source video
-    samples: list[np.ndarray] = field(default_factory=list)  # (3, h, w) uint8 RGB frames for stats
+    histogram: RgbHistogram = field(default_factory=RgbHistogram)  # of the sampled frames, for stats
 
 
 class FrameCountError(ValueError):
@@ -62,8 +64,8 @@ def encode_selected_frames(
     """Encode source frame ``rows[j]`` as frame j of a new video at ``path``.
 
     ``rows`` is non-decreasing (a source frame may serve several steps). ``sample_positions``
-    are output frame numbers whose RGB pixels are also returned, subsampled every
-    ``sample_stride`` pixels. The whole source is decoded so its frame count can be checked
+    are output frame numbers whose RGB pixels, every ``sample_stride``-th in each direction, go
+    into the returned histogram. The whole source is decoded so its frame count can be checked
     against ``expected_frames``; a short or long source raises `FrameCountError`.
     """
     rows = np.asarray(rows, dtype=np.int64)
@@ -88,9 +90,7 @@ def encode_selected_frames(
                     container.mux(stream.encode(source))
                     if j in wanted:
                         rgb = frame.to_ndarray(format="rgb24")
-                        result.samples.append(
-                            np.ascontiguousarray(rgb[::sample_stride, ::sample_stride].transpose(2, 0, 1))
-                        )
+                        result.histogram.add(rgb[::sample_stride, ::sample_stride])
                     j += 1
             result.decoded = k + 1
             if on_progress is not None and result.decoded % PROGRESS_EVERY == 0:
