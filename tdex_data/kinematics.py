@@ -32,31 +32,35 @@ def _rpy_matrix(rpy: list[float]) -> np.ndarray:
     return rz @ ry @ rx
 
 
-def _transform(xyz: list[float], rpy: list[float]) -> np.ndarray:
-    t = np.eye(4)
-    t[:3, :3] = _rpy_matrix(rpy)
-    t[:3, 3] = xyz
-    return t
+def _cross_matrix(axis: list[float]) -> np.ndarray:
+    """K with K @ v = k x v for the unit vector k along ``axis``."""
+    k = np.asarray(axis, dtype=np.float64) / np.linalg.norm(axis)
+    return np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
 
 
-def _axis_rotations(axis: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """Batched homogeneous rotations about a unit ``axis`` by angles ``q`` (N,) -> (N, 4, 4)."""
-    k = axis / np.linalg.norm(axis)
-    kx = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
-    s, c = np.sin(q)[:, None, None], np.cos(q)[:, None, None]
-    out = np.zeros((len(q), 4, 4))
-    out[:, :3, :3] = np.eye(3) + s * kx + (1 - c) * (kx @ kx)  # Rodrigues
-    out[:, 3, 3] = 1.0
-    return out
+def _times(rotations: np.ndarray, matrix: np.ndarray) -> np.ndarray:
+    """(n, 3, 3) @ (3, 3) or (n, 3, 3) @ (3,) as one BLAS call instead of n small products."""
+    n = len(rotations)
+    out = np.ascontiguousarray(rotations).reshape(3 * n, 3) @ matrix
+    return out.reshape(n, 3, 3) if matrix.ndim == 2 else out.reshape(n, 3)
+
+
+@dataclass(frozen=True)
+class _Joint:
+    """A revolute joint: the fixed parent->joint transform, then Rot(axis, q)."""
+
+    index: int  # position in the 16-D joint vector
+    rotation: np.ndarray  # (3, 3) from origin_rpy
+    translation: np.ndarray  # (3,) origin_xyz, metres
+    cross: np.ndarray  # (3, 3) K of the axis; Rot(axis, q) = I + sin(q) K + (1 - cos(q)) K^2 (Rodrigues)
+    cross2: np.ndarray  # (3, 3) K^2
 
 
 @dataclass(frozen=True)
 class _Finger:
     name: str
-    joint_indices: tuple[int, ...]
-    origins: tuple[np.ndarray, ...]  # fixed parent->joint transforms (4, 4)
-    axes: tuple[np.ndarray, ...]
-    tip: np.ndarray  # fixed last-link->tip transform (4, 4)
+    joints: tuple[_Joint, ...]
+    tip: np.ndarray  # (3,) tip frame origin in the last link, metres (the tip joint is fixed, no rotation)
 
 
 @dataclass(frozen=True)
@@ -79,17 +83,23 @@ class HandKinematics:
             raise ValueError(f"expected joint vectors of {NUM_HAND_JOINTS} values, got shape {q.shape}")
         q = np.clip(q, self.lower, self.upper)
         points = np.empty((len(q), len(self.fingers), 5, 3))
-        for start in range(0, len(q), FK_BLOCK_ROWS):  # blocks bound the (n, 4, 4) temporaries
+        for start in range(0, len(q), FK_BLOCK_ROWS):  # blocks bound the temporaries
             block = q[start : start + FK_BLOCK_ROWS]
+            out = points[start : start + len(block)]
             for f, finger in enumerate(self.fingers):
-                pose = np.broadcast_to(np.eye(4), (len(block), 4, 4))
-                for j, (origin, axis, joint) in enumerate(
-                    zip(finger.origins, finger.axes, finger.joint_indices, strict=True)
-                ):
-                    pose = pose @ origin
-                    points[start : start + len(block), f, j] = pose[:, :3, 3]
-                    pose = pose @ _axis_rotations(axis, block[:, joint])
-                points[start : start + len(block), f, 4] = (pose @ finger.tip)[:, :3, 3]
+                rotation = np.broadcast_to(np.eye(3), (len(block), 3, 3))
+                position = np.zeros((len(block), 3))
+                for j, joint in enumerate(finger.joints):
+                    position = position + _times(rotation, joint.translation)
+                    out[:, f, j] = position
+                    fixed = _times(rotation, joint.rotation)
+                    sin, cos = np.sin(block[:, joint.index]), np.cos(block[:, joint.index])
+                    rotation = (
+                        fixed
+                        + sin[:, None, None] * _times(fixed, joint.cross)
+                        + (1.0 - cos)[:, None, None] * _times(fixed, joint.cross2)
+                    )
+                out[:, f, 4] = position + _times(rotation, finger.tip)
         return points
 
     def fingertips(self, q: np.ndarray) -> np.ndarray:
@@ -101,6 +111,17 @@ class HandKinematics:
         single = np.ndim(q) == 1
         tips = self.chain_points(q)[:, :, 4].reshape(-1, 3 * len(self.fingers))
         return tips[0] if single else tips
+
+
+def _joint(index: int, spec: dict) -> _Joint:
+    cross = _cross_matrix(spec["axis"])
+    return _Joint(
+        index=index,
+        rotation=_rpy_matrix(spec["origin_rpy"]),
+        translation=np.asarray(spec["origin_xyz"], dtype=np.float64),
+        cross=cross,
+        cross2=cross @ cross,
+    )
 
 
 @cache
@@ -115,15 +136,10 @@ def allegro_right_hand() -> HandKinematics:
         spec = by_name[name]
         for index, joint in zip(spec["joint_indices"], spec["joints"], strict=True):
             lower[index], upper[index] = joint["lower"], joint["upper"]
-        fingers.append(
-            _Finger(
-                name=name,
-                joint_indices=tuple(spec["joint_indices"]),
-                origins=tuple(_transform(j["origin_xyz"], j["origin_rpy"]) for j in spec["joints"]),
-                axes=tuple(np.asarray(j["axis"], dtype=np.float64) for j in spec["joints"]),
-                tip=_transform(spec["tip"]["origin_xyz"], spec["tip"]["origin_rpy"]),
-            )
-        )
+        if any(spec["tip"]["origin_rpy"]):
+            raise ValueError(f"{KINEMATICS_FILE}: the {name} tip frame is expected to have no rotation")
+        joints = tuple(_joint(i, j) for i, j in zip(spec["joint_indices"], spec["joints"], strict=True))
+        fingers.append(_Finger(name=name, joints=joints, tip=np.asarray(spec["tip"]["origin_xyz"], dtype=np.float64)))
     return HandKinematics(fingers=tuple(fingers), lower=lower, upper=upper)
 
 
