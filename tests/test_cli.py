@@ -126,3 +126,24 @@ def test_synth_ingest_validate_info_from_the_command_line(tmp_path):
     shutil.rmtree(out / "videos")
     result = _run("validate", str(out))
     assert result.returncode == 1 and "missing" in result.stdout
+
+
+@pytest.mark.slow
+def test_demo_runs_end_to_end_and_info_describes_it(tmp_path, capsys):
+    args = [
+        "demo",
+        f"--out={tmp_path}",
+        "--play-recordings=1",
+        "--play-seconds=6",
+        "--demo-recordings=2",
+        "--demo-seconds=5",
+        "--height=96",
+        "--width=128",
+    ]
+    assert main(args) == 0
+    printed = capsys.readouterr().out
+    assert printed.count(": ok (") == 2 and "tactile samples ->" in printed
+    assert main(["info", str(tmp_path / "datasets" / "demo")]) == 0
+    info = capsys.readouterr().out
+    assert "'bowl_unstacking'" in info and "combined 2 cm" in info and "observation.tactile" in info
+    assert main(["validate", str(tmp_path / "datasets" / "play")]) == 0

@@ -271,3 +271,17 @@ def test_random_damage_gives_a_valid_dataset_or_our_error(pristine, tmp_path_fac
         _assert_nothing_left(base, out)
         return
     assert validate(out).ok
+
+
+def test_a_camera_size_that_changes_between_recordings_is_refused(raw_factory, tmp_path):
+    from tdex_data.synth import SynthConfig, synthesize
+
+    raw = raw_factory.copy(tmp_path, kind="play", recordings=2, seconds=4.0, cameras=2, seed=3)
+    other = tmp_path / "other"
+    synthesize(SynthConfig(out=other, recordings=1, seconds=4.0, cameras=2, height=64, width=96), progress=False)
+    shutil.rmtree(raw / "demonstration_2")
+    shutil.move(other / RECORDING, raw / "demonstration_2")
+    out = tmp_path / "datasets" / "ds"
+    with pytest.raises(RawFormatError, match=r"demonstration_2/cam_0_rgb_video\.avi: frames are 96x64 but"):
+        ingest(IngestConfig(raw_root=raw, output_root=out, repo_id="t/ds", workers=1), progress=False)
+    _assert_nothing_left(out.parent, out)
