@@ -112,6 +112,20 @@ def _flatten(data: dict[str, Any], prefix: str = "") -> dict[str, Any]:
     return out
 
 
+def _coerce(name: str, value: Any, hint: Any) -> Any:
+    """A config-file value as the option's type, converted as the command line converts it."""
+    if value is None:
+        return None
+    try:
+        if hint is bool:
+            return value if isinstance(value, bool) else _parse_bool(str(value))
+        if hint in (int, float) and isinstance(value, bool):
+            raise ValueError("a boolean is not a number")
+        return hint(value) if hint in (int, float, str, Path) else value
+    except (ValueError, TypeError, argparse.ArgumentTypeError) as exc:
+        raise ConfigError(f"option {_flag(name)}: cannot use {value!r} as {getattr(hint, '__name__', hint)}") from exc
+
+
 def _build(cls: type, values: dict[str, Any], prefix: str = "") -> Any:
     hints = typing.get_type_hints(cls)
     kwargs = {}
@@ -121,8 +135,7 @@ def _build(cls: type, values: dict[str, Any], prefix: str = "") -> Any:
         if dataclasses.is_dataclass(hint):
             kwargs[f.name] = _build(hint, values, name + ".")  # type: ignore[arg-type]
         elif name in values:
-            value = values[name]
-            kwargs[f.name] = Path(value) if hint is Path and value is not None else value
+            kwargs[f.name] = _coerce(name, values[name], hint)
         elif _default(f) is _MISSING:
             raise ConfigError(f"missing required option {_flag(name)}")
     return cls(**kwargs)

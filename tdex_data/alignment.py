@@ -14,6 +14,7 @@ from typing import Literal
 import numpy as np
 
 AlignMode = Literal["next", "nearest"]
+ALIGN_MODES: tuple[AlignMode, ...] = ("next", "nearest")
 LAG_QUANTILE = 99.0  # percentile of |lag| reported beside the maximum
 
 

@@ -14,12 +14,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from tdex_data.alignment import ALIGN_MODES
 from tdex_data.contract import DATASET_KINDS
+from tdex_data.subsample import RULES
 from tdex_data.errors import ConfigError
 
 DESCRIPTORS_DIR = Path(__file__).resolve().parent.parent / "datasets"  # per-kind defaults (data, not code)
-ALIGN_MODES = ("next", "nearest")
-RULES = ("combined", "separate", "none")
 
 
 def descriptor(kind: str) -> dict[str, Any]:

@@ -80,12 +80,22 @@ CAMERA_HZ = 30.0  # nominal camera rate
 CAMERA_VIDEO_FILE = "cam_{camera}_rgb_video.avi"  # XVID, one frame per metadata timestamp
 CAMERA_METADATA_FILE = "cam_{camera}_rgb_video.metadata"  # pickled dict
 CAMERA_TIMESTAMPS_KEY = "timestamps"  # per-frame times in the metadata, milliseconds
-CAMERA_TIMESTAMP_SCALE = 1e-3  # metadata milliseconds -> seconds
+CAMERA_MS_PER_S = 1000.0  # metadata milliseconds per second (divide: exact for whole ms)
 
 
 def camera_stream_name(camera: int) -> str:
     """Lineage name of a camera stream, e.g. ``cam_0``."""
     return f"cam_{camera}"
+
+
+def stream_file(name: str) -> str:
+    """The raw file holding a stream's timestamps: ``arm`` -> ``kinova_cartesian_states.h5``."""
+    for stream in H5_STREAMS:
+        if stream.name == name:
+            return stream.file
+    if name.startswith("cam_") and name[4:].isdigit():
+        return CAMERA_METADATA_FILE.format(camera=int(name[4:]))
+    raise KeyError(f"unknown stream {name!r}")
 
 
 # --- Dataset features (LeRobot v3.0) -------------------------------------------------------

@@ -11,6 +11,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import av
 import numpy as np
 
 from tdex_data.contract import (
@@ -32,7 +33,7 @@ from tdex_data.contract import (
 from tdex_data.errors import RawFormatError
 from tdex_data.raw_format import RawRecording
 from tdex_data.steps import StepPlan
-from tdex_data.video import EncodedVideo, FrameCountError, VideoSettings, encode_selected_frames
+from tdex_data.video import EncodedVideo, SourceVideoError, VideoSettings, encode_selected_frames
 
 
 @dataclass
@@ -102,8 +103,11 @@ def build_episode(
                 expected_frames=plan.source_rows[camera_stream_name(job.camera)],
                 on_progress=on_progress,
             )
-        except FrameCountError as exc:
+        except SourceVideoError as exc:
             raise RawFormatError(recording.folder, CAMERA_VIDEO_FILE.format(camera=job.camera), str(exc)) from exc
+        except av.FFmpegError as exc:
+            file = CAMERA_VIDEO_FILE.format(camera=job.camera)
+            raise RawFormatError(recording.folder, file, f"cannot re-encode its frames ({exc})") from exc
     built.file_digests = {
         name: recording.file_digest(name) for name in recording.files([job.camera for job in cameras])
     }

@@ -1,8 +1,13 @@
-"""Exception types of tdex, one per family. Messages name the file, the field and the problem."""
+"""Exception types of tdex, one per family. Messages name the file, the field and the problem.
+
+Every error can be pickled (``__reduce__`` rebuilds it from its fields), so an error raised in
+an ingestion worker process reaches the main process as itself, with its one-line message.
+"""
 
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 
 class TdexError(Exception):
@@ -19,6 +24,9 @@ class RawFormatError(TdexError):
         where = f"{self.recording}/{file}" if file else self.recording
         super().__init__(f"{where}: {problem}")
 
+    def __reduce__(self) -> tuple[Any, ...]:
+        return (type(self), (self.recording, self.file, self.problem))
+
 
 class AlignmentError(TdexError):
     """The streams of a recording cannot be aligned under the requested settings."""
@@ -28,6 +36,9 @@ class AlignmentError(TdexError):
         self.problem = problem
         super().__init__(f"{self.recording}: {problem}")
 
+    def __reduce__(self) -> tuple[Any, ...]:
+        return (type(self), (self.recording, self.problem))
+
 
 class DatasetError(TdexError):
     """A written dataset is missing, malformed or differs from what was ingested."""
@@ -36,6 +47,9 @@ class DatasetError(TdexError):
         self.root = str(root)
         self.problem = problem
         super().__init__(f"{self.root}: {problem}")
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return (type(self), (self.root, self.problem))
 
 
 class ConfigError(TdexError):

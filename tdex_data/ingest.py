@@ -27,10 +27,16 @@ from tqdm import tqdm
 
 from tdex_data.alignment import AlignMode
 from tdex_data.config import IngestConfig, ResolvedIngestConfig
-from tdex_data.contract import CAMERA_VIDEO_FILE, TACTILE_STREAM, camera_stream_name, dataset_features
+from tdex_data.contract import (
+    CAMERA_VIDEO_FILE,
+    TACTILE_STREAM,
+    TDEX_META_FILE,
+    camera_stream_name,
+    dataset_features,
+)
 from tdex_data.episode import BuiltEpisode, CameraJob, build_episode
 from tdex_data.errors import ConfigError, RawFormatError
-from tdex_data.ingest_meta import column_digest, tool_versions, write_ingest_meta
+from tdex_data.ingest_meta import tool_versions, write_ingest_meta
 from tdex_data.raw_format import RawRecording, find_recordings
 from tdex_data.steps import StepPlan, plan_steps
 from tdex_data.subsample import Rule
@@ -78,13 +84,13 @@ class IngestReport:
         return sum(e.seconds for e in self.episodes)
 
     def max_lags(self) -> dict[str, dict[str, float]]:
-        """Per stream, the largest max and p99 lag over the episodes (ms)."""
+        """Per stream, the largest lag and the largest per-episode p99 lag over the episodes (ms)."""
         out: dict[str, dict[str, float]] = {}
         for episode in self.episodes:
             for stream, lag in episode.lags.items():
-                best = out.setdefault(stream, {"max_ms": 0.0, "p99_ms": 0.0})
-                best["max_ms"] = max(best["max_ms"], lag["max_ms"])
-                best["p99_ms"] = max(best["p99_ms"], lag["p99_ms"])
+                worst = out.setdefault(stream, {"max_ms": 0.0, "worst_episode_p99_ms": 0.0})
+                worst["max_ms"] = max(worst["max_ms"], lag["max_ms"])
+                worst["worst_episode_p99_ms"] = max(worst["worst_episode_p99_ms"], lag["p99_ms"])
         return out
 
     def format(self) -> str:
@@ -97,7 +103,10 @@ class IngestReport:
             f"frames    {self.tactile_samples} tactile samples -> {self.steps} steps "
             f"({100 * self.steps / max(1, self.tactile_samples):.1f} %)",
             "lag (ms)  "
-            + ", ".join(f"{k} max {v['max_ms']:.1f} p99 {v['p99_ms']:.1f}" for k, v in self.max_lags().items()),
+            + ", ".join(
+                f"{k} max {v['max_ms']:.1f} p99 {v['worst_episode_p99_ms']:.1f}" for k, v in self.max_lags().items()
+            )
+            + "  (p99: worst episode)",
         ]
         if self.wall_seconds:
             lines.append(f"time      {self.wall_seconds:.1f} s ({self.seconds / self.wall_seconds:.1f}x real time)")
@@ -144,8 +153,14 @@ def _check_output(config: ResolvedIngestConfig) -> None:
         )
     if out.exists() and not out.is_dir():
         raise ConfigError(f"{config.output_root}: exists and is not a directory")
-    if out.exists() and any(out.iterdir()) and not config.overwrite:
+    if not out.exists() or not any(out.iterdir()):
+        return
+    if not config.overwrite:
         raise ConfigError(f"{config.output_root}: already exists; pass --overwrite to replace it")
+    if not (out / "meta" / "info.json").is_file() or not (out / TDEX_META_FILE).is_file():
+        raise ConfigError(
+            f"{config.output_root}: is not a dataset written by tdex ingest; --overwrite only replaces those"
+        )
 
 
 def _plans(recordings: list[RawRecording], cameras: list[int], config: ResolvedIngestConfig) -> Iterator[StepPlan]:
@@ -191,7 +206,9 @@ def _episode_summary(index: int, plan: StepPlan) -> EpisodeSummary:
     )
 
 
-def _recording_meta(summary: EpisodeSummary, plan: StepPlan, built: BuiltEpisode, raw_root: Path) -> dict[str, Any]:
+def _recording_meta(
+    summary: EpisodeSummary, plan: StepPlan, built: BuiltEpisode, digests: dict[str, str], raw_root: Path
+) -> dict[str, Any]:
     return {
         "episode_index": summary.episode_index,
         "folder": summary.recording,
@@ -202,15 +219,21 @@ def _recording_meta(summary: EpisodeSummary, plan: StepPlan, built: BuiltEpisode
         "candidates": plan.candidates,
         "steps": plan.num_steps,
         "lags_ms": summary.lags,
-        "column_sha256": {key: column_digest(values) for key, values in built.arrays.items()},
+        "column_sha256": digests,  # every stored column, as written
     }
 
 
-def _move_into_place(staged: Path, output: Path, staging: Path) -> None:
-    """Replace ``output`` by ``staged`` (same filesystem, so each rename is atomic)."""
+def _replace_output(staged: Path, output: Path, staging: Path) -> None:
+    """Put ``staged`` at ``output`` (same filesystem: each rename is atomic); an old one is restored on failure."""
+    replaced = staging / "replaced"
     if output.exists():
-        output.rename(staging / "replaced")
-    staged.rename(output)
+        output.rename(replaced)
+    try:
+        staged.rename(output)
+    except OSError:
+        if replaced.exists():
+            replaced.rename(output)
+        raise
 
 
 class _Ingestion:
@@ -300,10 +323,10 @@ class _Ingestion:
         if self.writer is None:
             features = dataset_features(self.camera_sizes)
             self.writer = LeRobotEpisodeWriter(self.staged, self.cfg.repo_id, self.cfg.fps, features, self.encoder)
-        index = self.writer.add_episode(built, self.cfg.task)
+        index, digests = self.writer.add_episode(built, self.cfg.task)
         summary = _episode_summary(index, plan)
         self.report.episodes.append(summary)
-        self.recording_meta.append(_recording_meta(summary, plan, built, self.cfg.raw_root))
+        self.recording_meta.append(_recording_meta(summary, plan, built, digests, self.cfg.raw_root))
         self.bar.set_postfix(episodes=len(self.report.episodes), steps=self.report.steps)
         if not self.cameras:
             self.bar.update(plan.num_steps)
@@ -356,7 +379,7 @@ def ingest(config: IngestConfig | ResolvedIngestConfig, progress: bool = True) -
         run.run()
         run.report.wall_seconds = time.perf_counter() - started
         run.write_meta()
-        _move_into_place(run.staged, cfg.output_root, staging)
+        _replace_output(run.staged, cfg.output_root, staging)
         failed = False
         return run.report
     finally:

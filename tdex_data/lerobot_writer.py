@@ -31,6 +31,7 @@ from lerobot.datasets.video_utils import concatenate_video_files, get_video_dura
 
 from tdex_data.contract import ROBOT_TYPE, camera_key
 from tdex_data.episode import BuiltEpisode
+from tdex_data.ingest_meta import column_digest
 
 MB = 1024 * 1024
 DATA_COMPRESSION = "snappy"  # as LeRobot's writer
@@ -76,8 +77,8 @@ class LeRobotEpisodeWriter:
         self._frames = 0
 
     # -- public ----------------------------------------------------------------------------
-    def add_episode(self, built: BuiltEpisode, task: str) -> int:
-        """Write one episode; returns its episode index."""
+    def add_episode(self, built: BuiltEpisode, task: str) -> tuple[int, dict[str, str]]:
+        """Write one episode; returns its episode index and the sha256 of each stored column."""
         episode_index = self.meta.total_episodes
         n = len(next(iter(built.arrays.values())))
         self.meta.save_episode_tasks([task])
@@ -93,7 +94,7 @@ class LeRobotEpisodeWriter:
             metadata.update(self._queue_video(key, video.path))
         self.meta.save_episode(episode_index, n, [task], stats, metadata)
         self._frames += n
-        return episode_index
+        return episode_index, {key: column_digest(values) for key, values in columns.items()}
 
     def finalize(self) -> None:
         """Flush the data and video files and write the final metadata."""

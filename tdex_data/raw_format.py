@@ -23,7 +23,7 @@ import numpy as np
 
 from tdex_data.contract import (
     CAMERA_METADATA_FILE,
-    CAMERA_TIMESTAMP_SCALE,
+    CAMERA_MS_PER_S,
     CAMERA_TIMESTAMPS_KEY,
     CAMERA_VIDEO_FILE,
     H5_STREAMS,
@@ -50,18 +50,17 @@ def natural_key(name: str) -> list[Any]:
 def find_recordings(raw_root: Path) -> list[Path]:
     """Recording folders under ``raw_root`` in natural order of their names.
 
-    A recording folder is one that holds at least one of the stream files. Raises
-    `RawFormatError` when ``raw_root`` is missing or holds no recording.
+    Every sub-folder not starting with "." is a recording, so an empty or incomplete one is
+    reported (as a missing file) instead of silently dropped. Raises `RawFormatError` when
+    ``raw_root`` is missing or holds no sub-folder.
     """
     raw_root = Path(raw_root)
     if not raw_root.is_dir():
         raise RawFormatError(raw_root, None, "raw root is not a directory")
-    stream_files = {s.file for s in H5_STREAMS}
-    folders = [p for p in raw_root.iterdir() if p.is_dir() and any((p / f).exists() for f in stream_files)]
+    folders = [p for p in raw_root.iterdir() if p.is_dir() and not p.name.startswith(".")]
     if not folders:
-        raise RawFormatError(
-            raw_root, None, f"no recording folders found (expected sub-folders holding {sorted(stream_files)})"
-        )
+        stream_files = sorted(s.file for s in H5_STREAMS)
+        raise RawFormatError(raw_root, None, f"no recording folders found (expected sub-folders holding {stream_files})")
     return sorted(folders, key=lambda p: natural_key(p.name))
 
 
@@ -100,6 +99,8 @@ def _check_timestamps(times: np.ndarray, recording: Path, file: str, key: str) -
         raise RawFormatError(recording, file, f"'{key}' has shape {times.shape}, expected (N,)")
     if times.size == 0:
         raise RawFormatError(recording, file, f"'{key}' is empty (recording holds no samples)")
+    if not np.issubdtype(times.dtype, np.number):
+        raise RawFormatError(recording, file, f"'{key}' has dtype {times.dtype}, expected numbers")
     times = times.astype(np.float64, copy=False)
     bad = ~np.isfinite(times)
     if bad.any():
@@ -245,7 +246,7 @@ class RawRecording:
             times_ms = np.asarray(metadata[CAMERA_TIMESTAMPS_KEY], dtype=np.float64)
         except (TypeError, ValueError) as exc:
             raise RawFormatError(self.folder, file, f"'{CAMERA_TIMESTAMPS_KEY}' is not a list of numbers") from exc
-        return _check_timestamps(times_ms, self.folder, file, CAMERA_TIMESTAMPS_KEY) * CAMERA_TIMESTAMP_SCALE
+        return _check_timestamps(times_ms, self.folder, file, CAMERA_TIMESTAMPS_KEY) / CAMERA_MS_PER_S
 
     def _open_video(self, camera: int) -> tuple[av.container.InputContainer, str]:
         file = CAMERA_VIDEO_FILE.format(camera=camera)
@@ -326,7 +327,7 @@ class CameraWriter:
         frame.pts = len(self._times_ms)
         for packet in self._stream.encode(frame):
             self._container.mux(packet)
-        self._times_ms.append(float(time_s) / CAMERA_TIMESTAMP_SCALE)
+        self._times_ms.append(float(time_s) * CAMERA_MS_PER_S)
 
     def close(self) -> None:
         for packet in self._stream.encode():
@@ -338,7 +339,7 @@ class CameraWriter:
             "num_image_frames": len(self._times_ms),
             "record_start_time": start,
             "record_end_time": end,
-            "record_duration": (end - start) * CAMERA_TIMESTAMP_SCALE,
+            "record_duration": (end - start) / CAMERA_MS_PER_S,
             "record_frequency": self.fps,
         }
         with self.metadata_path.open("wb") as handle:

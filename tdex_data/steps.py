@@ -20,6 +20,7 @@ from tdex_data.contract import (
     HAND_STREAM,
     TACTILE_STREAM,
     camera_stream_name,
+    stream_file,
 )
 from tdex_data.errors import AlignmentError, RawFormatError
 from tdex_data.kinematics import fingertips as forward_kinematics
@@ -77,8 +78,8 @@ def _check_overlap(recording: RawRecording, times: dict[str, np.ndarray], span: 
     last = min(times, key=lambda name: times[name][-1])
     raise AlignmentError(
         recording.folder,
-        f"streams do not overlap: '{last}' ends at {times[last][-1]:.3f} s before '{first}' starts at "
-        f"{times[first][0]:.3f} s",
+        f"streams do not overlap: {stream_file(last)} ends at {times[last][-1]:.3f} s before "
+        f"{stream_file(first)} starts at {times[first][0]:.3f} s",
     )
 
 
@@ -108,7 +109,9 @@ def plan_steps(
     stop += int(stop < len(base_times) and base_times[stop] == span.end)  # keep a sample exactly at the end
     candidates = np.arange(first, stop, dtype=np.int64)
     if len(candidates) == 0:
-        raise AlignmentError(recording.folder, f"no {base} sample lies inside the common span of the streams")
+        raise AlignmentError(
+            recording.folder, f"no sample of {stream_file(base)} lies inside the common span of the streams"
+        )
 
     hand_times = times[HAND_STREAM.name]
     hand_positions = recording.read_array(HAND_STREAM, "positions")
@@ -132,7 +135,7 @@ def plan_steps(
             if lag.max_ms > max_lag_ms:
                 raise AlignmentError(
                     recording.folder,
-                    f"stream '{name}' lags a step by {lag.max_ms:.1f} ms (limit {max_lag_ms:g} ms; "
+                    f"{stream_file(name)} lags a step by {lag.max_ms:.1f} ms (limit {max_lag_ms:g} ms; "
                     "a gap in the recording?) - pass --allow-lag to accept it",
                 )
     return StepPlan(

@@ -245,7 +245,7 @@ def synthesize(config: SynthConfig, progress: bool = True) -> list[Path]:
     if existing and not config.overwrite:
         raise ConfigError(
             f"synth: {out} already holds {len(existing)} recording(s) ({existing[0].name}, ...); "
-            "pass overwrite=True to replace them"
+            "pass --overwrite (overwrite=True) to replace them"
         )
     out.parent.mkdir(parents=True, exist_ok=True)
     staging = Path(tempfile.mkdtemp(prefix=f".{out.name}.synth-", dir=out.parent))

@@ -5,9 +5,11 @@
 - files: the data, episode, stats and video files LeRobot needs are all there;
 - schema: the features in ``info.json`` are tdex's contract for the recorded cameras;
 - lineage: one episode per recorded source folder, episode lengths, ``source_index`` rows in
-  range and non-decreasing, ``source_time`` strictly increasing, and every stored column's
-  sha256 equal to the digest taken at ingestion (a changed row is caught here);
-- stats: ``stats.json`` agrees with min/max/mean/count recomputed from the data;
+  range and non-decreasing, ``source_time`` strictly increasing, ``frame_index``/``index``/
+  ``timestamp`` consistent with the fps, and every stored column's sha256 equal to the digest
+  taken at ingestion (a changed row is caught here);
+- stats: ``stats.json`` agrees with min/max/mean/count recomputed from the data, and its
+  quantiles are ordered within min..max;
 - videos: each episode's slice of each video file holds exactly one frame per step;
 - LeRobot: `LeRobotDataset` opens the dataset and decodes the first and last frame of every
   episode.
@@ -16,21 +18,26 @@
 from __future__ import annotations
 
 import json
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import av
 import numpy as np
+import pyarrow as pa
 
 from tdex_data.contract import SOURCE_INDEX, SOURCE_TIME, camera_key, dataset_features, source_index_names
 from tdex_data.dataset_columns import read_columns
 from tdex_data.errors import DatasetError
 from tdex_data.ingest_meta import column_digest, read_ingest_meta
 
-STATS_RTOL = 1e-4  # recomputed mean vs stats.json (float32 accumulation differs slightly)
-STATS_ATOL = 1e-6
+STATS_SPREAD_RTOL = 1e-4  # stats.json vs recomputed: this fraction of the values' spread ...
+STATS_EPS_FACTOR = 64  # ... plus this many float epsilons of the value's magnitude (running float32 means)
+QUANTILE_KEYS = ("q01", "q10", "q50", "q90", "q99")
 FRAME_TIME_EPS = 1e-4  # s; LeRobot's default timestamp tolerance
+# what malformed metadata or data files raise while being checked
+_DEFECTS = (KeyError, IndexError, TypeError, ValueError, OSError, pa.ArrowException, av.FFmpegError, DatasetError)
 
 
 @dataclass
@@ -139,8 +146,9 @@ def _check_lineage(
     if len(recordings) != len(episodes):
         report.problems.append(f"{len(episodes)} episodes but {len(recordings)} source recordings in meta")
     keys = list(recordings[0]["column_sha256"]) if recordings else []
-    columns = read_columns(root, [*keys, "episode_index", "frame_index"])
+    columns = read_columns(root, sorted({*keys, "episode_index", "frame_index", "timestamp", "index"}))
     names = source_index_names(meta["cameras"])
+    fps = _load_json(root, "meta/info.json")["fps"]
     for recording, episode in zip(recordings, episodes, strict=False):
         index = episode["episode_index"]
         start, stop = episode["dataset_from_index"], episode["dataset_to_index"]
@@ -160,6 +168,14 @@ def _check_lineage(
         for key, digest in recording["column_sha256"].items():
             if column_digest(columns[key][start:stop]) != digest:
                 report.problems.append(f"{where}: column {key} differs from what was ingested (sha256 mismatch)")
+        frame_index = np.arange(stop - start)
+        if not (columns["frame_index"][start:stop] == frame_index).all():
+            report.problems.append(f"{where}: frame_index is not 0..{stop - start - 1}")
+        if not (columns["index"][start:stop] == frame_index + start).all():
+            report.problems.append(f"{where}: index is not {start}..{stop - 1}")
+        # LeRobot finds the video frame of a step at from_timestamp + timestamp: it must be frame_index / fps
+        if not (columns["timestamp"][start:stop] == (frame_index / fps).astype(np.float32)).all():
+            report.problems.append(f"{where}: timestamp is not frame_index / fps")
         rows = columns[SOURCE_INDEX][start:stop]
         for k, name in enumerate(names):
             limit = recording["source_rows"][name]
@@ -180,13 +196,22 @@ def _check_stats(root: Path, info: dict[str, Any], columns: dict[str, np.ndarray
             report.problems.append(f"stats.json: no stats for {key}")
             continue
         data = values.astype(np.float64).reshape(len(values), -1)
-        found = {name: np.asarray(stats[key][name], dtype=np.float64).reshape(-1) for name in ("min", "max", "mean")}
+        # std is not compared: LeRobot computes it as sqrt(E[x^2] - mean^2), which loses most digits for
+        # offset values (for epoch-second source times it is off by several percent)
         expected = {"min": data.min(axis=0), "max": data.max(axis=0), "mean": data.mean(axis=0)}
+        # LeRobot accumulates in the column's own precision: allow its rounding, relative to the values' size
+        # and spread, nothing more
+        spread = expected["max"] - expected["min"]
+        precision = np.finfo(np.float64 if values.dtype == np.float64 else np.float32).eps
         for name, want in expected.items():
-            if not np.allclose(
-                found[name], want, rtol=STATS_RTOL, atol=STATS_ATOL * max(1.0, float(np.abs(want).max()))
-            ):
+            found = np.asarray(stats[key][name], dtype=np.float64).reshape(-1)
+            tolerance = STATS_SPREAD_RTOL * spread + STATS_EPS_FACTOR * precision * np.abs(want)
+            if found.shape != want.shape or (np.abs(found - want) > tolerance).any():
                 report.problems.append(f"stats.json: {key} {name} disagrees with the data")
+        quantiles = [np.asarray(stats[key][q], dtype=np.float64).reshape(-1) for q in QUANTILE_KEYS]
+        bounds = [expected["min"], *quantiles, expected["max"]]
+        if any(((high - low) < -tolerance).any() for low, high in zip(bounds, bounds[1:], strict=False)):
+            report.problems.append(f"stats.json: {key} quantiles are not ordered within min..max")
         if int(np.asarray(stats[key]["count"]).reshape(-1)[0]) != len(values):
             report.problems.append(
                 f"stats.json: {key} count {stats[key]['count']} but the data has {len(values)} frames"
@@ -255,16 +280,27 @@ def validate(root: Path | str) -> ValidationReport:
         raise DatasetError(root, "dataset root does not exist")
     info = _load_json(root, "meta/info.json")
     meta = read_ingest_meta(root)
-    episodes = _episodes(root)
+    try:
+        episodes = _episodes(root)
+    except _DEFECTS as exc:
+        raise DatasetError(root, f"meta/episodes cannot be read ({type(exc).__name__}: {exc})") from exc
     if info.get("total_episodes") != len(episodes):
         report.problems.append(
             f"info.json counts {info.get('total_episodes')} episodes, meta/episodes holds {len(episodes)}"
         )
-    _check_files(root, info, episodes, report)
-    _check_schema(info, meta, report)
-    columns = _check_lineage(root, meta, episodes, report)
-    _check_stats(root, info, columns, report)
-    _check_videos(root, info, episodes, report)
+    checks: list[tuple[str, Callable[[], object]]] = [
+        ("files", lambda: _check_files(root, info, episodes, report)),
+        ("schema", lambda: _check_schema(info, meta, report)),
+        ("lineage", lambda: columns.update(_check_lineage(root, meta, episodes, report))),
+        ("stats", lambda: _check_stats(root, info, columns, report)),
+        ("videos", lambda: _check_videos(root, info, episodes, report)),
+    ]
+    columns: dict[str, np.ndarray] = {}
+    for name, check in checks:
+        try:
+            check()
+        except _DEFECTS as exc:  # a malformed file is a defect to report, not a crash
+            report.problems.append(f"{name} check failed: {type(exc).__name__}: {exc}".splitlines()[0])
     if report.ok:  # LeRobot would try the Hub for missing files; only load a complete dataset
         _check_lerobot_loads(root, info, episodes, report)
     return report

@@ -47,8 +47,8 @@ class EncodedVideo:
     histogram: RgbHistogram = field(default_factory=RgbHistogram)  # of the sampled frames, for stats
 
 
-class FrameCountError(ValueError):
-    """The source video holds fewer frames than the steps need, or not the expected count."""
+class SourceVideoError(ValueError):
+    """The source video does not fit its plan: too few frames, another count, a changing size."""
 
 
 def encode_selected_frames(
@@ -66,7 +66,8 @@ def encode_selected_frames(
     ``rows`` is non-decreasing (a source frame may serve several steps). ``sample_positions``
     are output frame numbers whose RGB pixels, every ``sample_stride``-th in each direction, go
     into the returned histogram. The whole source is decoded so its frame count can be checked
-    against ``expected_frames``; a short or long source raises `FrameCountError`.
+    against ``expected_frames``; a short or long source, or one whose frame size changes, raises
+    `SourceVideoError`; the encoder's own failures are `av.FFmpegError`.
     """
     rows = np.asarray(rows, dtype=np.int64)
     wanted = set(int(p) for p in sample_positions)
@@ -82,6 +83,10 @@ def encode_selected_frames(
                 stream.pix_fmt = settings.pix_fmt
                 stream.width, stream.height = frame.width, frame.height
                 stream.codec_context.time_base = time_base
+            elif (frame.width, frame.height) != (stream.width, stream.height):
+                raise SourceVideoError(
+                    f"frame {k} is {frame.width}x{frame.height} but the video started at {stream.width}x{stream.height}"
+                )
             if j < len(rows) and rows[j] == k:
                 source = frame if frame.format.name == settings.pix_fmt else frame.reformat(format=settings.pix_fmt)
                 while j < len(rows) and rows[j] == k:
@@ -100,7 +105,7 @@ def encode_selected_frames(
     if on_progress is not None:
         on_progress(result.decoded % PROGRESS_EVERY)
     if j < len(rows):
-        raise FrameCountError(f"video ended after {result.decoded} frames but step {j} needs frame {int(rows[j])}")
+        raise SourceVideoError(f"video ended after {result.decoded} frames but step {j} needs frame {int(rows[j])}")
     if expected_frames is not None and result.decoded != expected_frames:
-        raise FrameCountError(f"decoded {result.decoded} frames but the metadata lists {expected_frames} timestamps")
+        raise SourceVideoError(f"decoded {result.decoded} frames but the metadata lists {expected_frames} timestamps")
     return result

@@ -31,4 +31,4 @@ def test_lag_stats_in_milliseconds():
     steps = np.array([0.0, 0.004, 0.019])
     lag = lag_stats(stream, align_rows(stream, steps), steps)
     assert lag.max_ms == pytest.approx(6.0)
-    assert 0 < lag.p99_ms <= lag.max_ms
+    assert lag.p99_ms == pytest.approx(5.9)  # |lags| 0, 6, 1 ms: 1 + 0.98 * (6 - 1)

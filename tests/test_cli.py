@@ -76,6 +76,18 @@ def test_config_file_sets_options_and_flags_win(tmp_path):
     assert config.kind == "play" and config.video.crf == 20 and config.repo_id == "u/n"
 
 
+def test_config_file_values_are_converted_like_flags(tmp_path, capsys):
+    from pipelines.cli import _parser
+
+    path = tmp_path / "ingest.json"
+    path.write_text(json.dumps({"raw_root": "r", "output_root": "o", "repo_id": "u/n", "workers": "2", "overwrite": "false"}))
+    config = dataclass_from_args(IngestConfig, _parser().parse_args(["ingest", f"--config={path}"]))
+    assert config.workers == 2 and config.overwrite is False and isinstance(config.raw_root, Path)
+    path.write_text(json.dumps({"raw_root": "r", "output_root": "o", "repo_id": "u/n", "workers": "many"}))
+    assert main(["ingest", f"--config={path}"]) == 1
+    assert "--workers" in capsys.readouterr().err
+
+
 def test_unknown_config_keys_are_an_error(tmp_path, capsys):
     path = tmp_path / "bad.json"
     path.write_text(json.dumps({"raw_root": "r", "output_root": "o", "repo_id": "u/n", "threshold": 1}))

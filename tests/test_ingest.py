@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import shutil
 from pathlib import Path
 
 import h5py
@@ -33,6 +34,7 @@ from tdex_data.validate import validate
 
 MIN_PSNR_DB = 30.0  # decoded episode video vs decoded source frame, every frame (measured ~40+ dB)
 MEAN_PSNR_DB = 35.0
+NEIGHBOUR_DISTINCT_DB = 40.0  # consecutive source frames closer than this count as the same picture
 
 
 def _ingest(raw: Path, out: Path, **kwargs) -> object:
@@ -77,6 +79,7 @@ def test_round_trip_is_bit_exact_and_video_within_psnr(play_dataset):
         for camera in (0, 1):
             frames[e, camera] = [f.to_ndarray(format="rgb24") for f in rec.camera_frames(camera)]
     psnrs = []
+    identity_checks = 0
     assert len(dataset) == len(columns[SOURCE_INDEX]) > 20
     for i in range(len(dataset)):
         item = dataset[i]
@@ -99,12 +102,23 @@ def test_round_trip_is_bit_exact_and_video_within_psnr(play_dataset):
         assert columns[SOURCE_TIME][i] == hand["timestamps"][rows["hand"]]
         for camera in (0, 1):
             decoded = (item[camera_key(camera)].numpy().transpose(1, 2, 0) * 255).round()
-            psnrs.append(_psnr(decoded, frames[episode, camera][rows[f"cam_{camera}"]]))
+            source = frames[episode, camera]
+            row = rows[f"cam_{camera}"]
+            psnrs.append(_psnr(decoded, source[row]))
+            # the stored frame is source frame `row`, not a neighbour: wherever a neighbour differs
+            # visibly from it, the decoded frame must be closer to `row`
+            for other in (row - 1, row + 1):
+                if 0 <= other < len(source) and _psnr(source[other], source[row]) < NEIGHBOUR_DISTINCT_DB:
+                    assert psnrs[-1] > _psnr(decoded, source[other]), f"step {i} cam {camera} looks like frame {other}"
+                    identity_checks += 1
     assert min(psnrs) >= MIN_PSNR_DB, f"worst frame PSNR {min(psnrs):.1f} dB"
     assert np.mean(psnrs) >= MEAN_PSNR_DB
+    assert identity_checks > len(dataset)  # most steps have a distinguishable neighbour
 
 
-def _reference_steps(recording: Path, threshold: float) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+def _reference_steps(
+    recording: Path, threshold: float, rule: str = "combined", align: str = "next"
+) -> tuple[np.ndarray, dict[str, np.ndarray]]:
     """An independent, literal implementation of the issue's alignment + combined rule."""
     tables = _raw_tables(recording)
     times = {name: t["timestamps"] for name, t in tables.items()}
@@ -124,16 +138,25 @@ def _reference_steps(recording: Path, threshold: float) -> tuple[np.ndarray, dic
             row += 1
         return row
 
+    def pick(stream_t, t):
+        row = next_row(stream_t, t)
+        if align == "nearest" and row > 0 and t - stream_t[row - 1] <= stream_t[row] - t:
+            return row - 1
+        return row
+
     candidates = [i for i in range(len(hand_t)) if t0 <= hand_t[i] <= t_end]
     tips = fingertips(tables["hand"]["positions"][candidates])
-    arm = np.array([tables["arm"]["positions"][next_row(arm_t, hand_t[i])] for i in candidates], dtype=np.float64)
+    arm = np.array([tables["arm"]["positions"][pick(arm_t, hand_t[i])] for i in candidates], dtype=np.float64)
     kept = [0]
     for j in range(1, len(candidates)):
         r = kept[-1]
-        if np.linalg.norm(tips[j] - tips[r]) + np.linalg.norm(arm[j] - arm[r]) > threshold:
+        hand, moved = np.linalg.norm(tips[j] - tips[r]), np.linalg.norm(arm[j] - arm[r])
+        if (rule == "combined" and hand + moved > threshold) or (
+            rule == "separate" and (hand > threshold or moved > 2 * threshold)
+        ):
             kept.append(j)
     step_times = hand_t[[candidates[j] for j in kept]]
-    rows = {name: np.array([next_row(t, s) for s in step_times]) for name, t in times.items()}
+    rows = {name: np.array([pick(t, s) for s in step_times]) for name, t in times.items()}
     return step_times, rows
 
 
@@ -151,6 +174,31 @@ def test_steps_match_a_literal_reference_implementation(play_dataset):
 
 
 @pytest.mark.slow
+@pytest.mark.parametrize(("rule", "align"), [("separate", "next"), ("combined", "nearest")])
+def test_other_rule_and_alignment_match_the_reference(raw_factory, tmp_path, rule, align):
+    raw = raw_factory.get("play", recordings=1, seconds=6.0, cameras=2)
+    out = tmp_path / "ds"
+    _ingest(raw, out, rule=rule, align=align, fps=7, task="stacking")
+    columns = read_columns(out, [SOURCE_INDEX, SOURCE_TIME])
+    step_times, rows = _reference_steps(find_recordings(raw)[0], 0.01, rule, align)
+    np.testing.assert_array_equal(columns[SOURCE_TIME], step_times)
+    for k, name in enumerate(source_index_names([0, 1])):
+        np.testing.assert_array_equal(columns[SOURCE_INDEX][:, k], rows[name], err_msg=name)
+    info = json.loads((out / "meta/info.json").read_text())
+    assert info["fps"] == 7
+    meta = json.loads((out / TDEX_META_FILE).read_text())
+    assert meta["settings"]["task"] == "stacking" and meta["settings"]["rule"] == rule
+    assert validate(out).ok
+
+
+def test_recordings_are_taken_in_natural_order(tmp_path):
+    for name in ["demonstration_10", "demonstration_2", "demonstration_1", "demonstration_9", ".hidden"]:
+        (tmp_path / name).mkdir()
+    names = [p.name for p in find_recordings(tmp_path)]
+    assert names == ["demonstration_1", "demonstration_2", "demonstration_9", "demonstration_10"]
+
+
+@pytest.mark.slow
 def test_meta_records_lineage_settings_and_reduction(play_dataset):
     raw, out, report = play_dataset
     meta = json.loads((out / TDEX_META_FILE).read_text())
@@ -163,7 +211,11 @@ def test_meta_records_lineage_settings_and_reduction(play_dataset):
     totals = meta["totals"]
     assert totals["steps"] == report.steps < totals["tactile_samples"] / 5  # 1 cm keeps a small fraction
     for stream in ("tactile", "arm", "cam_0"):
-        assert 0 < totals["lags_ms"][stream]["p99_ms"] <= totals["lags_ms"][stream]["max_ms"] < 100
+        lag = totals["lags_ms"][stream]
+        assert 0 < lag["worst_episode_p99_ms"] <= lag["max_ms"] < 100
+        episodes = [r["lags_ms"][stream] for r in meta["recordings"]]
+        assert lag["max_ms"] == max(e["max_ms"] for e in episodes)
+        assert all(0 < e["p99_ms"] <= e["max_ms"] for e in episodes)
     summary = report.format()
     assert f"{totals['tactile_samples']} tactile samples -> {totals['steps']} steps" in summary
     assert validate(out).ok
@@ -177,10 +229,13 @@ def test_rule_none_keeps_every_tactile_sample_at_100_fps(raw_factory, tmp_path):
     info = json.loads((out / "meta/info.json").read_text())
     assert info["fps"] == 100
     columns = read_columns(out, [SOURCE_TIME, SOURCE_INDEX])
-    tactile_t = _raw_tables(find_recordings(raw)[0])["tactile"]["timestamps"]
-    span = report.episodes[0]
-    inside = tactile_t[np.searchsorted(tactile_t, columns[SOURCE_TIME][0]) :][: span.steps]
-    np.testing.assert_array_equal(columns[SOURCE_TIME], inside)
+    recording = find_recordings(raw)[0]
+    times = [t["timestamps"] for t in _raw_tables(recording).values()]
+    times.append(RawRecording(recording).camera_timestamps(0))
+    t0, t_end = max(t[0] for t in times), min(t[-1] for t in times)
+    tactile_t = times[0]
+    np.testing.assert_array_equal(columns[SOURCE_TIME], tactile_t[(tactile_t >= t0) & (tactile_t <= t_end)])
+    assert report.steps == len(columns[SOURCE_TIME])
     np.testing.assert_array_equal(np.diff(columns[SOURCE_INDEX][:, 0]), 1)  # consecutive tactile rows
     assert validate(out).ok
 
@@ -211,16 +266,27 @@ def test_workers_do_not_change_the_data(play_dataset, tmp_path):
 
 @pytest.mark.slow
 def test_never_overwrites_without_being_asked(play_dataset, tmp_path):
-    raw, _, _ = play_dataset
+    raw, existing, _ = play_dataset
     out = tmp_path / "ds"
-    out.mkdir()
+    shutil.copytree(existing, out)
     (out / "keep.txt").write_text("precious")
     with pytest.raises(ConfigError, match="--overwrite"):
         _ingest(raw, out)
     assert (out / "keep.txt").read_text() == "precious"
     _ingest(raw, out, overwrite=True)
-    assert not (out / "keep.txt").exists() and (out / "meta/info.json").is_file()
+    assert not (out / "keep.txt").exists() and validate(out).ok
     assert not list(tmp_path.glob(STAGING_PREFIX + "*"))
+
+
+@pytest.mark.slow
+def test_overwrite_refuses_a_folder_that_is_not_a_tdex_dataset(play_dataset, tmp_path):
+    raw, _, _ = play_dataset
+    out = tmp_path / "home"
+    out.mkdir()
+    (out / "thesis.tex").write_text("precious")
+    with pytest.raises(ConfigError, match="not a dataset written by tdex"):
+        _ingest(raw, out, overwrite=True)
+    assert (out / "thesis.tex").read_text() == "precious"
 
 
 def test_output_inside_raw_root_is_refused(raw_factory, tmp_path):

@@ -144,9 +144,9 @@ CASES: list[tuple[Callable[[Path], None], type[TdexError], str, str]] = [
     (camera_count_mismatch, RawFormatError, CAMERA_VIDEO_FILE.format(camera=0), "frames but"),
     (corrupt_metadata, RawFormatError, CAMERA_METADATA_FILE.format(camera=1), "cannot unpickle"),
     (corrupt_video, RawFormatError, CAMERA_VIDEO_FILE.format(camera=0), "video"),
-    (no_overlap, AlignmentError, "", "do not overlap"),
+    (no_overlap, AlignmentError, ARM_STREAM.file, "do not overlap"),
     (empty_recording, RawFormatError, TACTILE_STREAM.file, "empty"),
-    (gap_in_stream, AlignmentError, "", "lags a step by"),
+    (gap_in_stream, AlignmentError, TACTILE_STREAM.file, "lags a step by"),
 ]
 
 
@@ -174,14 +174,39 @@ def test_bad_input_fails_cleanly(pristine, tmp_path, damage, error, file, words)
     _assert_nothing_left(out.parent, out)
 
 
-def test_a_failing_worker_leaves_nothing_either(pristine, tmp_path):
+def video_cut_short(rec: Path) -> None:
+    path = rec / CAMERA_VIDEO_FILE.format(camera=1)  # the header still announces every frame
+    data = path.read_bytes()
+    path.write_bytes(data[: int(len(data) * 0.6)])
+
+
+WORKER_CASES = [  # damage only a worker process sees (planning reads neither)
+    (nan_values, TACTILE_STREAM.file, "NaN or inf"),
+    (video_cut_short, CAMERA_VIDEO_FILE.format(camera=1), "video ended after"),
+]
+
+
+@pytest.mark.parametrize(("damage", "file", "words"), WORKER_CASES, ids=[c[0].__name__ for c in WORKER_CASES])
+def test_errors_inside_worker_processes_arrive_whole(pristine, tmp_path, damage, file, words):
     raw = tmp_path / "raw"
     shutil.copytree(pristine, raw)
-    corrupt_video(raw / "demonstration_2")  # fails inside a worker process, after episode 0 is written
+    damage(raw / "demonstration_2")
     out = tmp_path / "datasets" / "ds"
-    with pytest.raises(RawFormatError, match="demonstration_2"):
+    with pytest.raises(RawFormatError) as caught:
         ingest(IngestConfig(raw_root=raw, output_root=out, repo_id="t/ds", workers=2), progress=False)
+    message = str(caught.value)
+    assert "demonstration_2" in message and file in message and words in message, message
     _assert_nothing_left(out.parent, out)
+
+
+@pytest.mark.parametrize(
+    "error",
+    [RawFormatError("rec", "f.h5", "bad"), RawFormatError("rec", None, "bad"), AlignmentError("rec", "gap")],
+    ids=["raw", "raw-no-file", "alignment"],
+)
+def test_errors_survive_pickling(error):
+    copy = pickle.loads(pickle.dumps(error))
+    assert type(copy) is type(error) and str(copy) == str(error) and copy.__dict__ == error.__dict__
 
 
 def test_a_failed_overwrite_keeps_the_old_dataset(pristine, tmp_path):
