@@ -16,8 +16,8 @@ from typing import Any
 
 from tdex_data.alignment import ALIGN_MODES
 from tdex_data.contract import DATASET_KINDS
-from tdex_data.subsample import RULES
 from tdex_data.errors import ConfigError
+from tdex_data.subsample import RULES
 
 DESCRIPTORS_DIR = Path(__file__).resolve().parent.parent / "datasets"  # per-kind defaults (data, not code)
 

@@ -60,7 +60,9 @@ def find_recordings(raw_root: Path) -> list[Path]:
     folders = [p for p in raw_root.iterdir() if p.is_dir() and not p.name.startswith(".")]
     if not folders:
         stream_files = sorted(s.file for s in H5_STREAMS)
-        raise RawFormatError(raw_root, None, f"no recording folders found (expected sub-folders holding {stream_files})")
+        raise RawFormatError(
+            raw_root, None, f"no recording folders found (expected sub-folders holding {stream_files})"
+        )
     return sorted(folders, key=lambda p: natural_key(p.name))
 
 

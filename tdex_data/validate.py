@@ -17,6 +17,7 @@
 
 from __future__ import annotations
 
+import itertools
 import json
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -35,6 +36,7 @@ from tdex_data.ingest_meta import column_digest, read_ingest_meta
 STATS_SPREAD_RTOL = 1e-4  # stats.json vs recomputed: this fraction of the values' spread ...
 STATS_EPS_FACTOR = 64  # ... plus this many float epsilons of the value's magnitude (running float32 means)
 QUANTILE_KEYS = ("q01", "q10", "q50", "q90", "q99")
+QUANTILE_SLACK = 1e-9  # LeRobot's quantile histograms pad min and max by 1e-10
 FRAME_TIME_EPS = 1e-4  # s; LeRobot's default timestamp tolerance
 # what malformed metadata or data files raise while being checked
 _DEFECTS = (KeyError, IndexError, TypeError, ValueError, OSError, pa.ArrowException, av.FFmpegError, DatasetError)
@@ -210,7 +212,8 @@ def _check_stats(root: Path, info: dict[str, Any], columns: dict[str, np.ndarray
                 report.problems.append(f"stats.json: {key} {name} disagrees with the data")
         quantiles = [np.asarray(stats[key][q], dtype=np.float64).reshape(-1) for q in QUANTILE_KEYS]
         bounds = [expected["min"], *quantiles, expected["max"]]
-        if any(((high - low) < -tolerance).any() for low, high in zip(bounds, bounds[1:], strict=False)):
+        slack = tolerance + QUANTILE_SLACK
+        if any(((high - low) < -slack).any() for low, high in itertools.pairwise(bounds)):
             report.problems.append(f"stats.json: {key} quantiles are not ordered within min..max")
         if int(np.asarray(stats[key]["count"]).reshape(-1)[0]) != len(values):
             report.problems.append(

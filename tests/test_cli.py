@@ -80,7 +80,9 @@ def test_config_file_values_are_converted_like_flags(tmp_path, capsys):
     from pipelines.cli import _parser
 
     path = tmp_path / "ingest.json"
-    path.write_text(json.dumps({"raw_root": "r", "output_root": "o", "repo_id": "u/n", "workers": "2", "overwrite": "false"}))
+    path.write_text(
+        json.dumps({"raw_root": "r", "output_root": "o", "repo_id": "u/n", "workers": "2", "overwrite": "false"})
+    )
     config = dataclass_from_args(IngestConfig, _parser().parse_args(["ingest", f"--config={path}"]))
     assert config.workers == 2 and config.overwrite is False and isinstance(config.raw_root, Path)
     path.write_text(json.dumps({"raw_root": "r", "output_root": "o", "repo_id": "u/n", "workers": "many"}))
