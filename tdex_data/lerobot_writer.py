@@ -192,8 +192,12 @@ class LeRobotEpisodeWriter:
         if len(state.pending) == 1:
             shutil.move(str(state.pending[0]), str(target))
         else:
-            with av.logging.Capture():  # keep FFmpeg's "moving the moov atom" notes off the terminal
+            previous = av.logging.get_level()
+            av.logging.set_level(av.logging.ERROR)  # FFmpeg's remux notes ("moov atom", bitstream filters)
+            try:
                 concatenate_video_files(state.pending, target)
+            finally:
+                av.logging.set_level(previous)
             for path in state.pending:
                 path.unlink()
         state.pending.clear()
