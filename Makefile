@@ -10,7 +10,7 @@ demo: $(STAMP)
 	$(BIN)/tdex demo
 
 test: $(STAMP) system-deps lint
-	$(BIN)/python -m pytest --cov=tdex_data --cov=pipelines --cov-report=term:skip-covered
+	$(BIN)/python -m pytest --cov=tdex_data --cov=tdex_models --cov=pipelines --cov-report=term:skip-covered
 
 lint: $(STAMP)
 	$(BIN)/ruff check .

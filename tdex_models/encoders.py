@@ -1,0 +1,128 @@
+"""Tactile encoders of T-Dex and its ablations, selectable by name.
+
+Learned encoders (trained with BYOL in a later stage) map ``observation.tactile`` (N, 720) to
+features (N, D):
+
+| name | input | network | D |
+|---|---|---|---|
+| ``alexnet`` | image, resized to 224 | torchvision AlexNet up to its avgpool (the paper's choice) | 9216 |
+| ``resnet18`` | image, resized to 224 | torchvision ResNet-18 without its classifier | 512 |
+| ``cnn3`` | image at its native 16x16 | three 3x3 conv layers | 128 |
+| ``stacked`` | 45 channels of 4x4 | two 3x3 conv layers | 128 |
+| ``shared`` | one 4x4x3 image per pad | one small CNN shared by the 15 pads, outputs concatenated | 15 x 16 |
+| ``raw`` | the 720-vector | MLP 720 -> 512 -> 256 | 256 |
+
+Every image encoder takes ``shuffle_seed`` for the "shuffled pads" ablation: the pads are put at
+a fixed, seeded permutation of the block positions, stored with the model. ``weights`` is
+``"none"`` (random initialisation, the default: these machines cannot download), ``"imagenet"``
+(torchvision's own mechanism: works where the weights are cached under ``$TORCH_HOME`` or
+reachable) or a path to a state dict.
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import torch
+from torch import nn
+
+from tdex_data.contract import NUM_PADS, TACTILE_DIM
+from tdex_models import tactile_input
+
+ENCODERS = ("alexnet", "resnet18", "cnn3", "stacked", "shared", "raw")
+IMAGENET_INPUT = 224  # torchvision's ImageNet models see 224x224 inputs
+IMAGENET_MEAN = (0.485, 0.456, 0.406)  # applied after the fixed [0, 1] scaling, as the original
+IMAGENET_STD = (0.229, 0.224, 0.225)
+
+
+@dataclass(frozen=True)
+class EncoderSpec:
+    """What is needed to rebuild an encoder: stored with every checkpoint."""
+
+    name: str
+    shuffle_seed: int | None = None  # None: pads at their true positions
+
+    def __post_init__(self) -> None:
+        if self.name not in ENCODERS:
+            raise ValueError(f"unknown tactile encoder {self.name!r}; choose one of {', '.join(ENCODERS)}")
+        if self.shuffle_seed is not None and self.name == "raw":
+            raise ValueError("the shuffled-pads ablation applies to image encoders, not 'raw'")
+
+
+def _conv_stack(channels: list[int]) -> nn.Sequential:
+    layers: list[nn.Module] = []
+    for c_in, c_out in itertools.pairwise(channels):
+        layers += [nn.Conv2d(c_in, c_out, kernel_size=3, padding=1), nn.BatchNorm2d(c_out), nn.ReLU(inplace=True)]
+    return nn.Sequential(*layers)
+
+
+class TactileEncoder(nn.Module):
+    """``forward(tactile (N, 720) raw values) -> features (N, feature_dim)``."""
+
+    pad_permutation: torch.Tensor  # (15,) buffer: pad shown at each pad position
+    mean: torch.Tensor  # (1, 3, 1, 1) buffers: ImageNet normalisation of the image encoders
+    std: torch.Tensor
+
+    def __init__(self, spec: EncoderSpec, weights: str | Path = "none"):
+        super().__init__()
+        self.spec = spec
+        permutation = tactile_input.pad_permutation(spec.shuffle_seed) if spec.shuffle_seed is not None else None
+        self.register_buffer("pad_permutation", permutation if permutation is not None else torch.arange(NUM_PADS))
+        self.body, self.feature_dim = _body(spec.name, weights)
+        self.register_buffer("mean", torch.tensor(IMAGENET_MEAN).view(1, 3, 1, 1))
+        self.register_buffer("std", torch.tensor(IMAGENET_STD).view(1, 3, 1, 1))
+
+    def inputs(self, tactile: torch.Tensor) -> torch.Tensor:
+        """The network input for a batch of raw tactile vectors."""
+        if self.spec.shuffle_seed is not None:
+            tactile = tactile_input.permute_pads(tactile, self.pad_permutation)
+        name = self.spec.name
+        if name in ("alexnet", "resnet18"):
+            images = tactile_input.resize(tactile_input.image(tactile), IMAGENET_INPUT)
+            return (images - self.mean) / self.std
+        if name == "cnn3":
+            return tactile_input.image(tactile)
+        if name == "stacked":
+            return tactile_input.stacked(tactile)
+        if name == "shared":
+            return tactile_input.per_pad(tactile)
+        return tactile_input.normalize(tactile)
+
+    def forward(self, tactile: torch.Tensor) -> torch.Tensor:
+        x = self.inputs(tactile)
+        if self.spec.name == "shared":  # one CNN for every pad: fold pads into the batch
+            n = len(x)
+            return self.body(x.flatten(0, 1)).reshape(n, -1)
+        return self.body(x)
+
+
+def _torchvision(name: str, weights: str | Path) -> Any:
+    import torchvision
+
+    builder = torchvision.models.alexnet if name == "alexnet" else torchvision.models.resnet18
+    model = builder(weights="IMAGENET1K_V1" if weights == "imagenet" else None)
+    if weights not in ("none", "imagenet"):
+        model.load_state_dict(torch.load(Path(weights), map_location="cpu", weights_only=True))
+    return model
+
+
+def _body(name: str, weights: str | Path) -> tuple[nn.Module, int]:
+    if name == "alexnet":
+        alexnet = _torchvision(name, weights)
+        return nn.Sequential(alexnet.features, alexnet.avgpool, nn.Flatten()), 256 * 6 * 6
+    if name == "resnet18":
+        resnet = _torchvision(name, weights)
+        resnet.fc = nn.Identity()
+        return resnet, 512
+    if weights != "none":
+        raise ValueError(f"encoder {name!r} has no pretrained weights; use --weights=none")
+    if name == "cnn3":
+        return nn.Sequential(_conv_stack([3, 32, 64, 128]), nn.AdaptiveAvgPool2d(1), nn.Flatten()), 128
+    if name == "stacked":
+        return nn.Sequential(_conv_stack([45, 64, 128]), nn.AdaptiveAvgPool2d(1), nn.Flatten()), 128
+    if name == "shared":
+        return nn.Sequential(_conv_stack([3, 16, 16]), nn.AdaptiveAvgPool2d(1), nn.Flatten()), NUM_PADS * 16
+    return nn.Sequential(nn.Linear(TACTILE_DIM, 512), nn.ReLU(inplace=True), nn.Linear(512, 256)), 256
