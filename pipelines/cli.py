@@ -4,6 +4,7 @@
     tdex ingest   --raw-root=DIR --output-root=DIR --repo-id=USER/NAME --kind=play|demo [...]
     tdex validate DATASET_ROOT
     tdex info     DATASET_ROOT
+    tdex train    --encoder=tactile --datasets=ROOT[,ROOT] --out=DIR [--architecture=cnn3 ...]
     tdex demo
 
 Errors of the toolkit's own kinds are printed as one line, with exit status 1.
@@ -23,6 +24,7 @@ def _parser() -> argparse.ArgumentParser:
     from pipelines.demo import DemoConfig
     from tdex_data.config import IngestConfig
     from tdex_data.synth import SynthConfig
+    from tdex_models.train import TrainConfig
 
     parser = argparse.ArgumentParser(
         prog="tdex",
@@ -55,6 +57,12 @@ def _parser() -> argparse.ArgumentParser:
         description="Print episodes, frames, features, source recordings and ingestion settings of a dataset.",
     )
     info.add_argument("root", type=Path, metavar="DATASET_ROOT")
+    train = commands.add_parser(
+        "train",
+        help="BYOL pre-training of a tactile encoder",
+        description="Pre-train a tactile encoder with BYOL on LeRobot datasets; keeps the lowest-loss checkpoint.",
+    )
+    add_dataclass_arguments(train, TrainConfig)
     demo = commands.add_parser(
         "demo",
         help="synthesize, ingest and validate a small play and demo set",
@@ -85,6 +93,11 @@ def main(argv: list[str] | None = None) -> int:
             from pipelines import info
 
             return info.run(args.root)
+        if args.command == "train":
+            from pipelines import train
+            from tdex_models.train import TrainConfig
+
+            return train.run(dataclass_from_args(TrainConfig, args))
         from pipelines import demo
 
         return demo.run(dataclass_from_args(demo.DemoConfig, args))

@@ -75,28 +75,39 @@ class TactileEncoder(nn.Module):
         self.register_buffer("mean", torch.tensor(IMAGENET_MEAN).view(1, 3, 1, 1))
         self.register_buffer("std", torch.tensor(IMAGENET_STD).view(1, 3, 1, 1))
 
-    def inputs(self, tactile: torch.Tensor) -> torch.Tensor:
-        """The network input for a batch of raw tactile vectors."""
+    def images(self, tactile: torch.Tensor) -> torch.Tensor:
+        """Raw (N, 720) -> the normalised (N, 3, 16, 16) tactile images this encoder sees.
+
+        The image is where augmentations act, for every encoder: the other views (stacked,
+        per pad, raw) are read back out of the (augmented) image.
+        """
         if self.spec.shuffle_seed is not None:
             tactile = tactile_input.permute_pads(tactile, self.pad_permutation)
+        return tactile_input.image(tactile)
+
+    def inputs(self, images: torch.Tensor) -> torch.Tensor:
+        """The network input for a batch of tactile images."""
         name = self.spec.name
         if name in ("alexnet", "resnet18"):
-            images = tactile_input.resize(tactile_input.image(tactile), IMAGENET_INPUT)
-            return (images - self.mean) / self.std
+            return (tactile_input.resize(images, IMAGENET_INPUT) - self.mean) / self.std
         if name == "cnn3":
-            return tactile_input.image(tactile)
+            return images
+        values = tactile_input.values_from_image(images)
         if name == "stacked":
-            return tactile_input.stacked(tactile)
+            return tactile_input.stacked_values(values)
         if name == "shared":
-            return tactile_input.per_pad(tactile)
-        return tactile_input.normalize(tactile)
+            return tactile_input.stacked_values(values).reshape(len(values), NUM_PADS, 3, 4, 4)
+        return values
+
+    def encode_images(self, images: torch.Tensor) -> torch.Tensor:
+        """Features of a batch of (possibly augmented) tactile images."""
+        x = self.inputs(images)
+        if self.spec.name == "shared":  # one CNN for every pad: fold pads into the batch
+            return self.body(x.flatten(0, 1)).reshape(len(x), -1)
+        return self.body(x)
 
     def forward(self, tactile: torch.Tensor) -> torch.Tensor:
-        x = self.inputs(tactile)
-        if self.spec.name == "shared":  # one CNN for every pad: fold pads into the batch
-            n = len(x)
-            return self.body(x.flatten(0, 1)).reshape(n, -1)
-        return self.body(x)
+        return self.encode_images(self.images(tactile))
 
 
 def _torchvision(name: str, weights: str | Path) -> Any:

@@ -69,12 +69,30 @@ def resize(images: torch.Tensor, size: int) -> torch.Tensor:
     return F.interpolate(images, size=(size, size), mode="bilinear", align_corners=False)
 
 
+@cache
+def _value_index() -> torch.Tensor:
+    """(720,) position in the flattened (3, 16, 16) image of each tactile value."""
+    index = _image_index()
+    order = torch.argsort(index)  # position 0.. of each value 0 (zero pad) ... 720
+    return order[index[order] > 0]
+
+
+def values_from_image(images: torch.Tensor) -> torch.Tensor:
+    """Normalised (N, 3, 16, 16) images -> the normalised (N, 720) values they show (inverse of `image`)."""
+    return images.reshape(len(images), -1)[:, _value_index().to(images.device)]
+
+
+def stacked_values(values: torch.Tensor) -> torch.Tensor:
+    """Normalised (N, 720) -> (N, 45, 4, 4): pads x axes as channels over the 4x4 taxel grid."""
+    grid = values.reshape(len(values), NUM_PADS, TAXEL_GRID, TAXEL_GRID, NUM_AXES)
+    return grid.permute(0, 1, 4, 2, 3).reshape(len(values), NUM_PADS * NUM_AXES, TAXEL_GRID, TAXEL_GRID)
+
+
 def stacked(tactile: torch.Tensor) -> torch.Tensor:
-    """(N, 720) -> normalised (N, 45, 4, 4): pads x axes as channels over the 4x4 taxel grid."""
-    values = normalize(tactile).reshape(len(tactile), NUM_PADS, TAXEL_GRID, TAXEL_GRID, NUM_AXES)
-    return values.permute(0, 1, 4, 2, 3).reshape(len(tactile), NUM_PADS * NUM_AXES, TAXEL_GRID, TAXEL_GRID)
+    """(N, 720) raw -> normalised (N, 45, 4, 4)."""
+    return stacked_values(normalize(tactile))
 
 
 def per_pad(tactile: torch.Tensor) -> torch.Tensor:
-    """(N, 720) -> normalised (N, 15, 3, 4, 4): one 3-channel 4x4 image per pad."""
+    """(N, 720) raw -> normalised (N, 15, 3, 4, 4): one 3-channel 4x4 image per pad."""
     return stacked(tactile).reshape(len(tactile), NUM_PADS, NUM_AXES, TAXEL_GRID, TAXEL_GRID)

@@ -26,7 +26,7 @@ def test_every_encoder_maps_a_batch_to_its_feature_dim(name, tactile):
 def test_shuffled_pads_change_the_input_and_travel_with_the_weights(tactile):
     plain = TactileEncoder(EncoderSpec("cnn3"))
     shuffled = TactileEncoder(EncoderSpec("cnn3", shuffle_seed=7))
-    assert not torch.equal(plain.inputs(tactile), shuffled.inputs(tactile))
+    assert not torch.equal(plain.images(tactile), shuffled.images(tactile))
     rebuilt = TactileEncoder(EncoderSpec("cnn3", shuffle_seed=7))
     rebuilt.load_state_dict(shuffled.state_dict())
     assert torch.equal(rebuilt.pad_permutation, shuffled.pad_permutation)
@@ -43,7 +43,7 @@ def test_weights_from_a_file(tmp_path, tactile):
     reference.fc = torch.nn.Identity()
     reference.eval()
     with torch.no_grad():
-        assert torch.allclose(encoder(tactile), reference(encoder.inputs(tactile)))
+        assert torch.allclose(encoder(tactile), reference(encoder.inputs(encoder.images(tactile))))
 
 
 def test_bad_names_and_weights_are_refused():

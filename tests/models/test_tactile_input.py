@@ -30,6 +30,11 @@ def test_stacked_channels_are_pad_major_then_axis(batch):
     assert tactile_input.per_pad(batch).shape == (5, NUM_PADS, 3, 4, 4)
 
 
+def test_values_read_back_out_of_the_image(batch):
+    values = tactile_input.values_from_image(tactile_input.image(batch))
+    assert torch.equal(values, tactile_input.normalize(batch))
+
+
 def test_pad_permutation_is_seeded_and_moves_whole_pads(batch):
     permutation = tactile_input.pad_permutation(3)
     assert torch.equal(permutation, tactile_input.pad_permutation(3))

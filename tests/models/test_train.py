@@ -1,0 +1,62 @@
+"""BYOL pre-training end to end on a small synthetic dataset."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+import torch
+
+from tdex_data.config import IngestConfig
+from tdex_data.contract import TACTILE
+from tdex_data.dataset_columns import read_columns
+from tdex_data.errors import ConfigError
+from tdex_data.ingest import ingest
+from tdex_models.checkpoint import CONFIG_FILE, load_encoder
+from tdex_models.train import TrainConfig, train
+
+
+@pytest.fixture(scope="module")
+def dataset(raw_factory, tmp_path_factory):
+    raw = raw_factory.get("play", recordings=1, seconds=4.0, cameras=0)
+    out = tmp_path_factory.mktemp("train") / "play"
+    ingest(IngestConfig(raw_root=raw, output_root=out, repo_id="t/play", rule="none", workers=1), progress=False)
+    return out
+
+
+def _config(dataset, out, **kwargs):
+    options = {"datasets": str(dataset), "out": out, "batch_size": 64, "epochs": 2, "seed": 3} | kwargs
+    return TrainConfig(**options)
+
+
+@pytest.mark.slow
+def test_train_keeps_the_best_checkpoint_and_it_loads(dataset, tmp_path):
+    report = train(_config(dataset, tmp_path / "run"), progress=False)
+    assert len(report.losses) == 2 and all(0 <= loss < 8 for loss in report.losses)
+    config = json.loads((tmp_path / "run" / "best" / CONFIG_FILE).read_text())
+    assert config["encoder"]["name"] == "cnn3" and config["weights_of"] == "target"
+    assert config["loss"] == min(report.losses) and config["training"]["datasets"][0]["frames"] > 64
+    encoder = load_encoder(tmp_path / "run" / "best")
+    tactile = torch.from_numpy(read_columns(dataset, [TACTILE])[TACTILE][:5].copy())
+    with torch.no_grad():
+        assert encoder(tactile).shape == (5, 128)
+
+
+@pytest.mark.slow
+def test_seeded_runs_repeat_and_resume_continues_exactly(dataset, tmp_path):
+    full = train(_config(dataset, tmp_path / "a"), progress=False)
+    again = train(_config(dataset, tmp_path / "b"), progress=False)
+    assert full.losses == again.losses
+    train(_config(dataset, tmp_path / "c", epochs=1), progress=False)
+    resumed = train(_config(dataset, tmp_path / "c", resume=True), progress=False)
+    assert resumed.losses == pytest.approx(full.losses, rel=1e-6)
+    with pytest.raises(ConfigError, match="--resume"):
+        train(_config(dataset, tmp_path / "a"), progress=False)
+
+
+@pytest.mark.slow
+def test_minutes_keeps_the_first_part_of_the_data(dataset, tmp_path):
+    report = train(_config(dataset, tmp_path / "m", epochs=1, minutes=2.5 / 60), progress=False)
+    config = json.loads((report.out / "best" / CONFIG_FILE).read_text())
+    frames = config["training"]["datasets"][0]["frames"]
+    assert 200 <= frames <= 260  # 2.5 s of 100 Hz tactile steps
