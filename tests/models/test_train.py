@@ -60,3 +60,28 @@ def test_minutes_keeps_the_first_part_of_the_data(dataset, tmp_path):
     config = json.loads((report.out / "best" / CONFIG_FILE).read_text())
     frames = config["training"]["datasets"][0]["frames"]
     assert 200 <= frames <= 260  # 2.5 s of 100 Hz tactile steps
+
+
+@pytest.mark.parametrize(
+    ("options", "words"),
+    [
+        ({"encoder": "image"}, "--encoder=image is not built yet"),
+        ({"architecture": "vgg"}, "--architecture must be one of"),
+        ({"ema_schedule": "linear"}, "--ema-schedule"),
+        ({"batch_size": 1}, "--batch-size"),
+        ({"datasets": " , "}, "--datasets"),
+    ],
+)
+def test_bad_options_are_refused_before_any_work(tmp_path, options, words):
+    config = TrainConfig(**({"datasets": "somewhere", "out": tmp_path / "out"} | options))
+    with pytest.raises(ConfigError, match=words):
+        config.check()
+        config.roots()
+    assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.slow
+def test_too_few_frames_for_a_batch(dataset, tmp_path):
+    with pytest.raises(ConfigError, match="fewer than one batch"):
+        train(_config(dataset, tmp_path / "few", batch_size=100_000), progress=False)
+    assert not (tmp_path / "few").exists()
