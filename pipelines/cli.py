@@ -24,7 +24,7 @@ def _parser() -> argparse.ArgumentParser:
     from pipelines.demo import DemoConfig
     from tdex_data.config import IngestConfig
     from tdex_data.synth import SynthConfig
-    from tdex_models.train import TrainConfig
+    from tdex_models.config import TrainConfig
 
     parser = argparse.ArgumentParser(
         prog="tdex",
@@ -95,7 +95,7 @@ def main(argv: list[str] | None = None) -> int:
             return info.run(args.root)
         if args.command == "train":
             from pipelines import train
-            from tdex_models.train import TrainConfig
+            from tdex_models.config import TrainConfig
 
             return train.run(dataclass_from_args(TrainConfig, args))
         from pipelines import demo

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from tdex_models.train import TrainConfig
+from tdex_models.config import TrainConfig
 
 
 def run(config: TrainConfig) -> int:

@@ -1,9 +1,37 @@
-"""tdex_models: the T-Dex tactile encoders, their ablations and BYOL (training, indices and
-policies come next; see issue 3)."""
+"""tdex_models: the T-Dex tactile encoders, their ablations and BYOL pre-training.
 
-from tdex_models.augment import TactileAugment
-from tdex_models.byol import Byol
-from tdex_models.encoders import ENCODERS, EncoderSpec, TactileEncoder
-from tdex_models.tactile_features import PcaFeatures, SumFeatures
+Indices, policies and evaluation come next (issue 3). Names are imported on first use, so the
+command line and its options load without torch.
+"""
 
-__all__ = ["ENCODERS", "Byol", "EncoderSpec", "PcaFeatures", "SumFeatures", "TactileAugment", "TactileEncoder"]
+from __future__ import annotations
+
+import importlib
+from typing import Any
+
+_EXPORTS = {
+    "ENCODERS": "tdex_models.config",
+    "TrainConfig": "tdex_models.config",
+    "EncoderSpec": "tdex_models.encoders",
+    "TactileEncoder": "tdex_models.encoders",
+    "PcaFeatures": "tdex_models.tactile_features",
+    "SumFeatures": "tdex_models.tactile_features",
+    "TactileAugment": "tdex_models.augment",
+    "Byol": "tdex_models.byol",
+    "train": "tdex_models.train",
+    "load_encoder": "tdex_models.checkpoint",
+}
+
+__all__ = sorted(_EXPORTS)
+
+
+def __getattr__(name: str) -> Any:
+    if name not in _EXPORTS:
+        raise AttributeError(f"module 'tdex_models' has no attribute {name!r}")
+    value = getattr(importlib.import_module(_EXPORTS[name]), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return __all__

@@ -23,12 +23,12 @@ from lightly.models.modules.heads import BYOLPredictionHead, BYOLProjectionHead
 from lightly.models.utils import deactivate_requires_grad, update_momentum
 from torch import nn
 
+from tdex_models.config import EMA_DECAY
 from tdex_models.encoders import TactileEncoder
 
 PROJECTION_HIDDEN = 4096  # T-Dex / BYOL sizes
 PROJECTION_DIM = 256
 PREDICTION_HIDDEN = 4096
-EMA_DECAY = 0.99  # the original's constant target decay
 
 
 class Byol(nn.Module):

@@ -31,8 +31,8 @@ from torch import nn
 
 from tdex_data.contract import NUM_PADS, TACTILE_DIM
 from tdex_models import tactile_input
+from tdex_models.config import ENCODERS
 
-ENCODERS = ("alexnet", "resnet18", "cnn3", "stacked", "shared", "raw")
 IMAGENET_INPUT = 224  # torchvision's ImageNet models see 224x224 inputs
 IMAGENET_MEAN = (0.485, 0.456, 0.406)  # applied after the fixed [0, 1] scaling, as the original
 IMAGENET_STD = (0.229, 0.224, 0.225)

@@ -2,7 +2,8 @@ import pytest
 import torch
 
 from tdex_data.contract import TACTILE_DIM
-from tdex_models.encoders import ENCODERS, EncoderSpec, TactileEncoder
+from tdex_models.config import ENCODERS
+from tdex_models.encoders import EncoderSpec, TactileEncoder
 
 EXPECTED_DIMS = {"alexnet": 9216, "resnet18": 512, "cnn3": 128, "stacked": 128, "shared": 240, "raw": 256}
 

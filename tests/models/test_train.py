@@ -13,7 +13,8 @@ from tdex_data.dataset_columns import read_columns
 from tdex_data.errors import ConfigError
 from tdex_data.ingest import ingest
 from tdex_models.checkpoint import CONFIG_FILE, load_encoder
-from tdex_models.train import TrainConfig, train
+from tdex_models.config import TrainConfig
+from tdex_models.train import train
 
 
 @pytest.fixture(scope="module")
