@@ -14,8 +14,7 @@ pay for importing LeRobot and torch.
 
 from __future__ import annotations
 
-import importlib
-from typing import Any
+from tdex_data.lazy_exports import lazy_exports
 
 _EXPORTS = {
     # configs
@@ -44,16 +43,4 @@ _EXPORTS = {
     "ConfigError": "tdex_data.errors",
 }
 
-__all__ = sorted(_EXPORTS)
-
-
-def __getattr__(name: str) -> Any:
-    if name not in _EXPORTS:
-        raise AttributeError(f"module 'tdex_data' has no attribute {name!r}")
-    value = getattr(importlib.import_module(_EXPORTS[name]), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    return __all__
+__all__, __getattr__, __dir__ = lazy_exports("tdex_data", _EXPORTS)

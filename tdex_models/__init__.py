@@ -6,8 +6,7 @@ command line and its options load without torch.
 
 from __future__ import annotations
 
-import importlib
-from typing import Any
+from tdex_data.lazy_exports import lazy_exports
 
 _EXPORTS = {
     "ENCODERS": "tdex_models.config",
@@ -22,16 +21,4 @@ _EXPORTS = {
     "load_encoder": "tdex_models.checkpoint",
 }
 
-__all__ = sorted(_EXPORTS)
-
-
-def __getattr__(name: str) -> Any:
-    if name not in _EXPORTS:
-        raise AttributeError(f"module 'tdex_models' has no attribute {name!r}")
-    value = getattr(importlib.import_module(_EXPORTS[name]), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    return __all__
+__all__, __getattr__, __dir__ = lazy_exports("tdex_models", _EXPORTS)
