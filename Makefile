@@ -4,7 +4,7 @@ PYTHON  ?= python3
 BIN     := $(VENV)/bin
 STAMP   := $(VENV)/.tdex-installed
 
-.PHONY: demo test lint bench-ingest clean system-deps
+.PHONY: demo test lint bench-ingest bench-knn bench-byol bench-representations clean system-deps
 
 demo: $(STAMP)
 	$(BIN)/tdex demo
@@ -19,6 +19,15 @@ lint: $(STAMP)
 
 bench-ingest: $(STAMP)
 	$(BIN)/python benchmarks/ingest.py
+
+bench-knn: $(STAMP)
+	$(BIN)/python benchmarks/knn.py
+
+bench-byol: $(STAMP)
+	$(BIN)/python benchmarks/byol.py
+
+bench-representations: $(STAMP)
+	$(BIN)/python benchmarks/representations.py
 
 # torchcodec (LeRobot's fast video decoder) needs FFmpeg's shared libraries from Debian.
 system-deps:

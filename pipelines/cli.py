@@ -4,7 +4,9 @@
     tdex ingest   --raw-root=DIR --output-root=DIR --repo-id=USER/NAME --kind=play|demo [...]
     tdex validate DATASET_ROOT
     tdex info     DATASET_ROOT
-    tdex train    --encoder=tactile --datasets=ROOT[,ROOT] --out=DIR [--architecture=cnn3 ...]
+    tdex train    --encoder=tactile|image --datasets=ROOT[,ROOT] --out=DIR [--architecture=cnn3 ...]
+    tdex index    --dataset=ROOT --tactile-encoder=CKPT --image-encoder=CKPT --out=DIR
+    tdex eval     --index=DIR --out=DIR [--representations=NAME=CKPT,...]
     tdex demo
 
 Errors of the toolkit's own kinds are printed as one line, with exit status 1.
@@ -24,7 +26,7 @@ def _parser() -> argparse.ArgumentParser:
     from pipelines.demo import DemoConfig
     from tdex_data.config import IngestConfig
     from tdex_data.synth import SynthConfig
-    from tdex_models.config import TrainConfig
+    from tdex_models.config import EvalConfig, IndexConfig, TrainConfig
 
     parser = argparse.ArgumentParser(
         prog="tdex",
@@ -59,10 +61,26 @@ def _parser() -> argparse.ArgumentParser:
     info.add_argument("root", type=Path, metavar="DATASET_ROOT")
     train = commands.add_parser(
         "train",
-        help="BYOL pre-training of a tactile encoder",
-        description="Pre-train a tactile encoder with BYOL on LeRobot datasets; keeps the lowest-loss checkpoint.",
+        help="BYOL pre-training of a tactile or image encoder",
+        description="Pre-train a tactile encoder (on observation.tactile) or an image encoder (on a camera) with "
+        "BYOL on LeRobot datasets, keeping the lowest-loss checkpoint in OUT/best; --architecture=pca|sum fits "
+        "the non-learned tactile features instead.",
     )
     add_dataclass_arguments(train, TrainConfig)
+    index = commands.add_parser(
+        "index",
+        help="embed demo datasets into a kNN index",
+        description="Embed every frame of demo datasets (image, tactile, arm pose, fingertips, torque) with their "
+        "frame ids and next-step actions into an index folder that tdex_models.load_index reads in one call.",
+    )
+    add_dataclass_arguments(index, IndexConfig)
+    evaluate = commands.add_parser(
+        "eval",
+        help="offline evaluation of T-Dex and its baselines",
+        description="Leave-one-demonstration-out action error and neighbour agreement of T-Dex, NN-Image, "
+        "NN-Tactile, NN-Task, NN-Torque, BC and the tactile representations; writes Markdown, CSV and PNG.",
+    )
+    add_dataclass_arguments(evaluate, EvalConfig)
     demo = commands.add_parser(
         "demo",
         help="synthesize, ingest and validate a small play and demo set",
@@ -98,6 +116,16 @@ def main(argv: list[str] | None = None) -> int:
             from tdex_models.config import TrainConfig
 
             return train.run(dataclass_from_args(TrainConfig, args))
+        if args.command == "index":
+            from pipelines import index
+            from tdex_models.config import IndexConfig
+
+            return index.run(dataclass_from_args(IndexConfig, args))
+        if args.command == "eval":
+            from pipelines import evaluate
+            from tdex_models.config import EvalConfig
+
+            return evaluate.run(dataclass_from_args(EvalConfig, args))
         from pipelines import demo
 
         return demo.run(dataclass_from_args(demo.DemoConfig, args))

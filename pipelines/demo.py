@@ -1,12 +1,16 @@
 """`tdex demo` (`make demo`): the main job on an embedded default, with no arguments.
 
 Synthesizes a small play set and a small demonstration set, ingests them as a 1 cm play
-dataset and a 2 cm demo dataset, validates both and prints a summary. Everything goes under
-``outputs/`` and the demo replaces its own previous outputs there.
+dataset and a 2 cm demo dataset, validates both, then runs the model stages at CPU size:
+BYOL tactile encoders on the play set (cnn3, and the raw and shuffled-pads ablations), the
+fitted PCA and sum features, a BYOL ResNet-18 on the demo camera frames, a task-only tactile
+encoder (NN-Task), the kNN index of the demo set and the offline evaluation, whose table it
+prints. Everything goes under ``outputs/`` and the demo replaces its own previous outputs there.
 """
 
 from __future__ import annotations
 
+import json
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -33,6 +37,13 @@ class DemoConfig:
     height: int = field(default=240, metadata={"help": "camera height, px"})
     width: int = field(default=320, metadata={"help": "camera width, px"})
     seed: int = field(default=0, metadata={"help": "random seed of the synthetic recordings"})
+    # model stages after ingestion (BYOL, index, eval); off: ingestion only
+    models: bool = field(default=True, metadata={"help": "train, index and evaluate after ingesting"})
+    # BYOL epochs of the tactile encoders and of the image encoder; the image encoder's input side
+    tactile_epochs: int = field(default=5, metadata={"help": "BYOL epochs of each tactile encoder"})
+    image_epochs: int = field(default=3, metadata={"help": "BYOL epochs of the image encoder"})
+    image_size: int = field(default=64, metadata={"help": "image encoder input side, px (paper: 224)"})
+    bc_epochs: int = field(default=10, metadata={"help": "BC epochs per held-out demonstration"})
 
 
 def run(config: DemoConfig) -> int:
@@ -78,5 +89,74 @@ def run(config: DemoConfig) -> int:
     print("\n== summary")
     for report in reports:
         print(report.format() + "\n")
+    if config.models:
+        _models(config, play=reports[0].root, demo=reports[1].root)
     print(f"done in {time.perf_counter() - started:.0f} s. Next: tdex info {reports[0].root}")
     return 0
+
+
+def _frames(root: Path) -> int:
+    return int(json.loads((root / "meta" / "info.json").read_text())["total_frames"])
+
+
+def _models(config: DemoConfig, play: Path, demo: Path) -> None:
+    import shutil
+    from dataclasses import replace
+
+    from tdex_models.config import EvalConfig, IndexConfig, TrainConfig
+    from tdex_models.evaluate import evaluate
+    from tdex_models.index import build_index
+    from tdex_models.train import train
+
+    models = config.out / "models"
+    shutil.rmtree(models, ignore_errors=True)  # the demo's own previous run
+    # the paper's batches (1024 tactile, 64 image), shrunk to what the small demo sets hold
+    play_batch, demo_batch = min(256, _frames(play) // 2), min(64, _frames(demo) // 2)
+    play_byol = TrainConfig(
+        datasets=str(play), out=models, epochs=config.tactile_epochs, batch_size=play_batch, seed=config.seed
+    )
+    runs = {  # each lands in outputs/models/<name>/best
+        "tactile_cnn3": replace(play_byol, architecture="cnn3"),
+        "tactile_raw": replace(play_byol, architecture="raw"),
+        "tactile_cnn3_shuffled": replace(play_byol, architecture="cnn3", shuffle_seed=1),
+        "tactile_pca": replace(play_byol, architecture="pca"),
+        "tactile_sum": replace(play_byol, architecture="sum"),
+        "tactile_task": replace(play_byol, datasets=str(demo), batch_size=demo_batch),  # NN-Task: demos only
+        "image_resnet18": replace(
+            play_byol,
+            datasets=str(demo),
+            encoder="image",
+            epochs=config.image_epochs,
+            batch_size=demo_batch,
+            image_size=config.image_size,
+        ),
+    }
+    for name, options in runs.items():
+        print(f"== training {name} ({options.encoder} {options.arch})")
+        trained = train(replace(options, out=models / name))
+        if trained.losses:
+            print(
+                f"   loss {trained.losses[0]:.3f} -> {min(trained.losses):.3f}, {trained.samples_per_s:.0f} samples/s"
+            )
+    print("== indexing the demo set")
+    index_config = IndexConfig(
+        dataset=str(demo),
+        out=models / "index",
+        tactile_encoder=models / "tactile_cnn3" / "best",
+        image_encoder=models / "image_resnet18" / "best",
+    )
+    build_index(index_config.roots(), index_config.tactile_encoder, index_config.image_encoder).save(index_config.out)
+    print("== offline evaluation (leave one demonstration out)")
+    ablations = ("raw", "cnn3_shuffled", "pca", "sum")
+    report = evaluate(
+        EvalConfig(
+            index=index_config.out,
+            out=config.out / "eval",
+            representations=",".join(f"{a}={models / ('tactile_' + a) / 'best'}" for a in ablations),
+            task_tactile_encoder=models / "tactile_task" / "best",
+            bc_epochs=config.bc_epochs,
+            seed=config.seed,
+            overwrite=True,
+        )
+    )
+    print((report.out / "results.md").read_text())

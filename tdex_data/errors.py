@@ -54,3 +54,15 @@ class DatasetError(TdexError):
 
 class ConfigError(TdexError):
     """An option or config file is invalid."""
+
+
+class ModelError(TdexError):
+    """An encoder checkpoint or kNN index is missing, malformed or of the wrong kind."""
+
+    def __init__(self, path: Path | str, problem: str):
+        self.path = str(path)
+        self.problem = problem
+        super().__init__(f"{self.path}: {problem}")
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return (type(self), (self.path, self.problem))

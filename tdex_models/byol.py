@@ -24,7 +24,7 @@ from lightly.models.utils import deactivate_requires_grad, update_momentum
 from torch import nn
 
 from tdex_models.config import EMA_DECAY
-from tdex_models.encoders import TactileEncoder
+from tdex_models.encoders import FeatureEncoder
 
 PROJECTION_HIDDEN = 4096  # T-Dex / BYOL sizes
 PROJECTION_DIM = 256
@@ -34,7 +34,7 @@ PREDICTION_HIDDEN = 4096
 class Byol(nn.Module):
     """Online encoder + projector + predictor, and their EMA target."""
 
-    def __init__(self, encoder: TactileEncoder):
+    def __init__(self, encoder: FeatureEncoder):
         super().__init__()
         self.encoder = encoder
         self.projector = BYOLProjectionHead(encoder.feature_dim, PROJECTION_HIDDEN, PROJECTION_DIM)
@@ -53,7 +53,7 @@ class Byol(nn.Module):
         return self.target_projector(self.target_encoder.encode_images(images))
 
     def loss(self, view_a: torch.Tensor, view_b: torch.Tensor) -> torch.Tensor:
-        """Symmetric BYOL loss of two augmented views (N, 3, 16, 16); 0 when predictions match."""
+        """Symmetric BYOL loss of two augmented views (N, 3, H, W); 0 when predictions match."""
         p_a, p_b = self._online(view_a), self._online(view_b)
         z_a, z_b = self._target(view_a), self._target(view_b)
         # 2 - 2 cos(p, z) per ordering; lightly's criterion is -cos averaged over the batch

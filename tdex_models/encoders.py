@@ -36,6 +36,17 @@ from tdex_models.config import ENCODERS
 IMAGENET_INPUT = 224  # torchvision's ImageNet models see 224x224 inputs
 IMAGENET_MEAN = (0.485, 0.456, 0.406)  # applied after the fixed [0, 1] scaling, as the original
 IMAGENET_STD = (0.229, 0.224, 0.225)
+# Feature layers: "last" is the network's output before the BYOL projector (AlexNet: the 9216-D
+# avgpool output, the paper's "layer -2"; ResNet-18: the 512-D pooled output). AlexNet can also
+# hand over its first or second classifier layer (4096-D, after ReLU), as other T-Dex configs did.
+FEATURE_LAYERS = {"alexnet": ("last", "fc6", "fc7")}
+ALEXNET_FC_DIM = 4096
+
+
+def check_layer(name: str, layer: str) -> None:
+    layers = FEATURE_LAYERS.get(name, ("last",))
+    if layer not in layers:
+        raise ValueError(f"encoder {name!r} has feature layers {', '.join(layers)}; got {layer!r}")
 
 
 @dataclass(frozen=True)
@@ -44,10 +55,12 @@ class EncoderSpec:
 
     name: str
     shuffle_seed: int | None = None  # None: pads at their true positions
+    layer: str = "last"  # which layer's output is the feature, see FEATURE_LAYERS
 
     def __post_init__(self) -> None:
         if self.name not in ENCODERS:
             raise ValueError(f"unknown tactile encoder {self.name!r}; choose one of {', '.join(ENCODERS)}")
+        check_layer(self.name, self.layer)
         if self.shuffle_seed is not None and self.name == "raw":
             raise ValueError("the shuffled-pads ablation applies to image encoders, not 'raw'")
 
@@ -59,7 +72,22 @@ def _conv_stack(channels: list[int]) -> nn.Sequential:
     return nn.Sequential(*layers)
 
 
-class TactileEncoder(nn.Module):
+class FeatureEncoder(nn.Module):
+    """What BYOL trains: ``images(raw) -> views``, ``encode_images(views) -> (N, feature_dim)``."""
+
+    feature_dim: int
+
+    def images(self, raw: torch.Tensor) -> torch.Tensor:
+        raise NotImplementedError
+
+    def encode_images(self, images: torch.Tensor) -> torch.Tensor:
+        raise NotImplementedError
+
+    def forward(self, raw: torch.Tensor) -> torch.Tensor:
+        return self.encode_images(self.images(raw))
+
+
+class TactileEncoder(FeatureEncoder):
     """``forward(tactile (N, 720) raw values) -> features (N, feature_dim)``."""
 
     pad_permutation: torch.Tensor  # (15,) buffer: pad shown at each pad position
@@ -71,7 +99,7 @@ class TactileEncoder(nn.Module):
         self.spec = spec
         permutation = tactile_input.pad_permutation(spec.shuffle_seed) if spec.shuffle_seed is not None else None
         self.register_buffer("pad_permutation", permutation if permutation is not None else torch.arange(NUM_PADS))
-        self.body, self.feature_dim = _body(spec.name, weights)
+        self.body, self.feature_dim = _body(spec.name, weights, spec.layer)
         self.register_buffer("mean", torch.tensor(IMAGENET_MEAN).view(1, 3, 1, 1))
         self.register_buffer("std", torch.tensor(IMAGENET_STD).view(1, 3, 1, 1))
 
@@ -106,9 +134,6 @@ class TactileEncoder(nn.Module):
             return self.body(x.flatten(0, 1)).reshape(len(x), -1)
         return self.body(x)
 
-    def forward(self, tactile: torch.Tensor) -> torch.Tensor:
-        return self.encode_images(self.images(tactile))
-
 
 def _torchvision(name: str, weights: str | Path) -> Any:
     import torchvision
@@ -120,14 +145,27 @@ def _torchvision(name: str, weights: str | Path) -> Any:
     return model
 
 
-def _body(name: str, weights: str | Path) -> tuple[nn.Module, int]:
+def imagenet_backbone(name: str, weights: str | Path, layer: str = "last") -> tuple[nn.Module, int]:
+    """AlexNet up to its avgpool (9216-D) or a classifier layer, or ResNet-18 without its classifier (512-D)."""
+    check_layer(name, layer)
     if name == "alexnet":
         alexnet = _torchvision(name, weights)
-        return nn.Sequential(alexnet.features, alexnet.avgpool, nn.Flatten()), 256 * 6 * 6
+        body = nn.Sequential(alexnet.features, alexnet.avgpool, nn.Flatten())
+        if layer == "last":
+            return body, 256 * 6 * 6
+        # classifier: Dropout, Linear(9216, 4096), ReLU, Dropout, Linear(4096, 4096), ReLU, Linear(4096, 1000)
+        keep = 3 if layer == "fc6" else 6
+        return nn.Sequential(*body, *list(alexnet.classifier.children())[:keep]), ALEXNET_FC_DIM
     if name == "resnet18":
         resnet = _torchvision(name, weights)
         resnet.fc = nn.Identity()
         return resnet, 512
+    raise ValueError(f"no ImageNet backbone named {name!r}; choose alexnet or resnet18")
+
+
+def _body(name: str, weights: str | Path, layer: str = "last") -> tuple[nn.Module, int]:
+    if name in ("alexnet", "resnet18"):
+        return imagenet_backbone(name, weights, layer)
     if weights != "none":
         raise ValueError(f"encoder {name!r} has no pretrained weights; use --weights=none")
     if name == "cnn3":

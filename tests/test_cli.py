@@ -153,10 +153,16 @@ def test_demo_runs_end_to_end_and_info_describes_it(tmp_path, capsys):
         "--demo-seconds=5",
         "--height=96",
         "--width=128",
+        "--tactile-epochs=1",
+        "--image-epochs=1",
+        "--image-size=32",
+        "--bc-epochs=1",
     ]
     assert main(args) == 0
     printed = capsys.readouterr().out
     assert printed.count(": ok (") == 2 and "tactile samples ->" in printed
+    assert "| T-Dex |" in printed and "| NN-Tactile [pca] |" in printed  # the model stages ran
+    assert (tmp_path / "eval" / "results.png").is_file() and (tmp_path / "models" / "index" / "index.json").is_file()
     assert main(["info", str(tmp_path / "datasets" / "demo")]) == 0
     info = capsys.readouterr().out
     assert "'bowl_unstacking'" in info and "combined 2 cm" in info and "observation.tactile" in info

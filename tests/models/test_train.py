@@ -66,8 +66,10 @@ def test_minutes_keeps_the_first_part_of_the_data(dataset, tmp_path):
 @pytest.mark.parametrize(
     ("options", "words"),
     [
-        ({"encoder": "image"}, "--encoder=image is not built yet"),
-        ({"architecture": "vgg"}, "--architecture must be one of"),
+        ({"encoder": "sound"}, "--encoder must be tactile or image"),
+        ({"architecture": "vgg"}, "--architecture for tactile must be one of"),
+        ({"encoder": "image", "architecture": "cnn3"}, "--architecture for image must be one of"),
+        ({"encoder": "image", "shuffle_seed": 1}, "--shuffle-seed"),
         ({"ema_schedule": "linear"}, "--ema-schedule"),
         ({"batch_size": 1}, "--batch-size"),
         ({"datasets": " , "}, "--datasets"),
