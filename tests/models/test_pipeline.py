@@ -59,7 +59,7 @@ def test_index_holds_every_demo_frame_with_its_features(models):
         "torque": 16,
     }
     assert len(np.unique(index.episode)) == 3 and (~index.has_next).sum() == 3
-    assert index.info["image_encoder"]["encoder"] == {"name": "resnet18", "image_size": 32}
+    assert index.info["image_encoder"]["encoder"] == {"name": "resnet18", "image_size": 32, "layer": "last"}
     assert (models["base"] / "pca" / "explained_variance.png").stat().st_size > 1000
 
 
