@@ -10,7 +10,7 @@ demo: $(STAMP)
 	$(BIN)/tdex demo
 
 test: $(STAMP) system-deps lint
-	$(BIN)/python -m pytest --cov=tdex_data --cov=tdex_models --cov=pipelines --cov-report=term:skip-covered
+	$(BIN)/python -m pytest --cov=tdex_data --cov=tdex_models --cov=tdex_viz --cov=pipelines --cov-report=term:skip-covered
 
 lint: $(STAMP)
 	$(BIN)/ruff check .
@@ -29,11 +29,17 @@ bench-byol: $(STAMP)
 bench-representations: $(STAMP)
 	$(BIN)/python benchmarks/representations.py
 
-# torchcodec (LeRobot's fast video decoder) needs FFmpeg's shared libraries from Debian.
+# torchcodec (LeRobot's fast video decoder) needs FFmpeg's shared libraries from Debian; the
+# viewer's rendering test needs Mesa's Vulkan drivers (headless Rerun viewer).
 system-deps:
-	@command -v ffmpeg >/dev/null 2>&1 || { \
-	  echo "installing ffmpeg (needed by torchcodec)"; \
-	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq ffmpeg >/dev/null; }
+	@missing=""; \
+	command -v ffmpeg >/dev/null 2>&1 || missing="$$missing ffmpeg"; \
+	dpkg-query -W -f='$${Status}' mesa-vulkan-drivers 2>/dev/null | grep -q "install ok installed" || \
+	  missing="$$missing mesa-vulkan-drivers"; \
+	if [ -n "$$missing" ]; then \
+	  echo "installing$$missing (ffmpeg: torchcodec; mesa-vulkan-drivers: the viewer rendering test)"; \
+	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $$missing >/dev/null; \
+	fi
 
 $(STAMP): pyproject.toml
 	@$(PYTHON) -c 'import sys; sys.exit(0 if sys.version_info[:2] == (3, 12) else "tdex needs Python 3.12 (see .python-version); found " + sys.version.split()[0])'

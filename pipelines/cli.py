@@ -7,6 +7,8 @@
     tdex train    --encoder=tactile|image --datasets=ROOT[,ROOT] --out=DIR [--architecture=cnn3 ...]
     tdex index    --dataset=ROOT --tactile-encoder=CKPT --image-encoder=CKPT --out=DIR
     tdex eval     --index=DIR --out=DIR [--representations=NAME=CKPT,...]
+    tdex viz      episode DATASET_ROOT --episode=N [--save=FILE.rrd | --web]
+    tdex viz      neighbours --index=DIR --dataset=ROOT --episode=N [--k=5] [--save=FILE.rrd | --web]
     tdex demo
 
 Errors of the toolkit's own kinds are printed as one line, with exit status 1.
@@ -27,6 +29,7 @@ def _parser() -> argparse.ArgumentParser:
     from tdex_data.config import IngestConfig
     from tdex_data.synth import SynthConfig
     from tdex_models.config import EvalConfig, IndexConfig, TrainConfig
+    from tdex_viz.config import EpisodeVizConfig, NeighboursVizConfig
 
     parser = argparse.ArgumentParser(
         prog="tdex",
@@ -81,6 +84,27 @@ def _parser() -> argparse.ArgumentParser:
         "NN-Tactile, NN-Task, NN-Torque, BC and the tactile representations; writes Markdown, CSV and PNG.",
     )
     add_dataclass_arguments(evaluate, EvalConfig)
+    viz = commands.add_parser(
+        "viz",
+        help="browse an episode or retrieved neighbours in Rerun",
+        description="Rerun recordings with a layout for tactile data: saved (--save), served on 127.0.0.1 "
+        "(--web) or sent to a spawned native viewer (default).",
+    )
+    views = viz.add_subparsers(dest="view", required=True, metavar="VIEW")
+    episode = views.add_parser(
+        "episode",
+        help="one episode: cameras, tactile heat maps, pads on the hand, joints, arm, forces",
+        description="One episode of a dataset on the frame and source-time timelines.",
+    )
+    episode.add_argument("root", type=Path, nargs="?", metavar="DATASET_ROOT", help="dataset (or --dataset)")
+    add_dataclass_arguments(episode, EpisodeVizConfig)
+    neighbours = views.add_parser(
+        "neighbours",
+        help="each frame's top-k neighbours per policy, distances and the chosen one",
+        description="For every frame of an episode: its nearest neighbours in an index per policy (T-Dex, "
+        "NN-Image, NN-Tactile tabs), per-modality distances as bars, and the neighbour the policy chose.",
+    )
+    add_dataclass_arguments(neighbours, NeighboursVizConfig)
     demo = commands.add_parser(
         "demo",
         help="synthesize, ingest and validate a small play and demo set",
@@ -126,6 +150,16 @@ def main(argv: list[str] | None = None) -> int:
             from tdex_models.config import EvalConfig
 
             return evaluate.run(dataclass_from_args(EvalConfig, args))
+        if args.command == "viz":
+            from dataclasses import replace
+
+            from pipelines import viz
+            from tdex_viz.config import EpisodeVizConfig, NeighboursVizConfig
+
+            if args.view == "episode":
+                config = dataclass_from_args(EpisodeVizConfig, args)
+                return viz.run_episode(replace(config, dataset=args.root) if args.root else config)
+            return viz.run_neighbours(dataclass_from_args(NeighboursVizConfig, args))
         from pipelines import demo
 
         return demo.run(dataclass_from_args(demo.DemoConfig, args))

@@ -160,3 +160,31 @@ def _models(config: DemoConfig, play: Path, demo: Path) -> None:
         )
     )
     print((report.out / "results.md").read_text())
+    print("== Rerun recording of the first demonstration and its retrieved neighbours")
+    rrd = _recording(config.out / "demo.rrd", demo, index_config.out)
+    print(f"wrote {rrd}; open it with: .venv/bin/rerun {rrd}")
+    print(f"or in a browser: .venv/bin/tdex viz episode {demo} --episode=0 --web")
+
+
+def _recording(path: Path, demo: Path, index: Path) -> Path:
+    """outputs/demo.rrd: episode 0 of the demo set (tab 1) and its neighbours per policy (tab 2)."""
+    import rerun as rr
+    import rerun.blueprint as rrb
+
+    from tdex_viz.config import NEIGHBOUR_POLICIES
+    from tdex_viz.episode import camera_numbers, episode_layout, log_episode
+    from tdex_viz.neighbours import log_neighbours, neighbours_layout
+
+    policies = tuple(NEIGHBOUR_POLICIES.split(","))
+    blueprint = rrb.Blueprint(
+        rrb.Tabs(episode_layout(camera_numbers(demo), "episode/"), neighbours_layout(policies, 5)),
+        collapse_panels=False,
+    )
+    rec = rr.RecordingStream("tdex", recording_id="tdex-demo")
+    partial = path.with_name(f".{path.name}.partial")
+    rec.save(str(partial), default_blueprint=blueprint)
+    log_episode(demo, 0, rec, prefix="episode/")
+    log_neighbours(index, demo, 0, rec, k=5, policies=policies)
+    rec.disconnect()
+    partial.replace(path)
+    return path

@@ -27,9 +27,9 @@ FRAME_TIME_EPS = 1e-4  # s: a frame at an episode's from_timestamp belongs to it
 
 
 def camera_frames_of_episodes(
-    root: Path | str, camera: int = 0, size: tuple[int, int] | None = None
+    root: Path | str, camera: int = 0, size: tuple[int, int] | None = None, episodes: list[int] | None = None
 ) -> list[np.ndarray]:
-    """Per episode (in episode order), its ``(length, H, W, 3)`` uint8 RGB frames.
+    """Per episode (in episode order, or of ``episodes``), its ``(length, H, W, 3)`` uint8 RGB frames.
 
     ``size`` is ``(height, width)`` to resize to (area interpolation), or None for the stored size.
     """
@@ -40,16 +40,20 @@ def camera_frames_of_episodes(
     meta = LeRobotDatasetMetadata(read_ingest_meta(root)["settings"]["repo_id"], root=root)
     if key not in meta.video_keys:
         raise DatasetError(root, f"has no camera {camera} ({key}); cameras: {', '.join(meta.video_keys) or 'none'}")
-    episodes = []
-    for index in range(meta.total_episodes):
+    wanted = list(range(meta.total_episodes)) if episodes is None else episodes
+    missing = [e for e in wanted if not 0 <= e < meta.total_episodes]
+    if missing:
+        raise DatasetError(root, f"has no episode {missing[0]} (episodes 0-{meta.total_episodes - 1})")
+    frames_per_episode = []
+    for index in wanted:
         episode = meta.episodes[index]
         path = meta.root / meta.get_video_file_path(index, key)
         start = float(episode[f"videos/{key}/from_timestamp"])
         frames = _decode_range(path, start, int(episode["length"]), size)
         if len(frames) != episode["length"]:
             raise DatasetError(root, f"{path.relative_to(root)}: {len(frames)} frames for {episode['length']} steps")
-        episodes.append(frames)
-    return episodes
+        frames_per_episode.append(frames)
+    return frames_per_episode
 
 
 def read_camera_frames(root: Path | str, camera: int = 0, size: tuple[int, int] | None = None) -> np.ndarray:

@@ -163,6 +163,7 @@ def test_demo_runs_end_to_end_and_info_describes_it(tmp_path, capsys):
     assert printed.count(": ok (") == 2 and "tactile samples ->" in printed
     assert "| T-Dex |" in printed and "| NN-Tactile [pca] |" in printed  # the model stages ran
     assert (tmp_path / "eval" / "results.png").is_file() and (tmp_path / "models" / "index" / "index.json").is_file()
+    assert (tmp_path / "demo.rrd").stat().st_size > 10_000 and "rerun " in printed
     assert main(["info", str(tmp_path / "datasets" / "demo")]) == 0
     info = capsys.readouterr().out
     assert "'bowl_unstacking'" in info and "combined 2 cm" in info and "observation.tactile" in info

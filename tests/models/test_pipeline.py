@@ -119,3 +119,22 @@ def test_cli_errors_are_one_line(models, tmp_path, capsys):
         == 1
     )
     assert "resnet18, alexnet" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_neighbours_recording_holds_k_ranks_per_policy_for_every_frame(models, tmp_path):
+    from tests.viz.test_episode import rows_per_entity
+
+    rrd = tmp_path / "nn.rrd"
+    args = [f"--index={models['index']}", f"--dataset={models['demo']}", "--episode=1", "--k=3", f"--save={rrd}"]
+    assert main(["viz", "neighbours", *args]) == 0
+    frames = int((load_index(models["index"]).episode == 1).sum())
+    rows = rows_per_entity(rrd)
+    assert rows["/query/camera"] == rows["/query/tactile"] == frames
+    for policy in ("T-Dex", "NN-Image", "NN-Tactile"):
+        for rank in (1, 2, 3):
+            assert rows[f"/neighbours/{policy}/rank_{rank}/camera"] == frames
+        assert rows[f"/neighbours/{policy}/chosen/text"] == frames
+        assert "/neighbours/" + policy + "/rank_4/camera" not in rows
+    assert rows["/neighbours/T-Dex/distances/tactile"] == rows["/neighbours/T-Dex/distances/image"] == frames
+    assert main(["viz", "neighbours", *args[:-1], f"--save={tmp_path / 'x.rrd'}", "--policies=NN-Nothing"]) == 1
