@@ -97,7 +97,7 @@ def main(argv: list[str] | None = None) -> None:
         else:
             command = [str(BIN / "lerobot-dataset-viz"), "--repo-id", "tdex/bench_viz", "--root", str(root)]
             command += ["--episode-index", "0", "--save", "1", "--output-dir", str(folder)]
-            command += ["--display-compressed-images", "1"] if key == "lerobot_jpeg" else []
+            command += ["--display-compressed-images"] if key == "lerobot_jpeg" else []
         rows.append(_timed(name, command, folder, args.out / f"{key}.log"))
         print(rows[-1], flush=True)
     env = {

@@ -5,9 +5,10 @@ import pytest
 
 import tdex_data
 import tdex_models
+import tdex_viz
 
 
-@pytest.mark.parametrize("package", [tdex_data, tdex_models])
+@pytest.mark.parametrize("package", [tdex_data, tdex_models, tdex_viz])
 def test_every_export_resolves(package):
     for name in package.__all__:
         assert getattr(package, name) is not None
@@ -16,6 +17,9 @@ def test_every_export_resolves(package):
 
 
 def test_importing_the_packages_loads_neither_torch_nor_lerobot():
-    code = "import sys, tdex_data, tdex_models; print('torch' in sys.modules, 'lerobot' in sys.modules)"
+    code = (
+        "import sys, tdex_data, tdex_models, tdex_viz, pipelines.cli; "
+        "print('torch' in sys.modules, 'lerobot' in sys.modules, 'rerun' in sys.modules)"
+    )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
-    assert out.split() == ["False", "False"]
+    assert out.split() == ["False", "False", "False"]
