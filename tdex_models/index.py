@@ -145,7 +145,9 @@ def _checkpoint_info(path: Path | str | None) -> dict[str, Any] | None:
     if path is None:
         return None
     config = read_config(path)
-    return {"path": str(path), "kind": config["kind"], "encoder": config["encoder"], "training": config.get("training")}
+    # absolute, so the index works from any working directory
+    resolved = str(Path(path).resolve())
+    return {"path": resolved, "kind": config["kind"], "encoder": config["encoder"], "training": config.get("training")}
 
 
 def build_index(
@@ -190,7 +192,8 @@ def build_index(
         ids["episode"].append(episodes)
         ids["frame"].append(columns["frame_index"].astype(np.int64))
         ids["next_action"].append(_next_actions(columns[ACTION].astype(np.float32), episodes))
-        datasets.append({"root": str(root), "frames": len(episodes), "tactile_sha256": column_digest(columns[TACTILE])})
+        digest = column_digest(columns[TACTILE])
+        datasets.append({"root": str(root.resolve()), "frames": len(episodes), "tactile_sha256": digest})
     info = {
         "datasets": datasets,
         "camera": camera,

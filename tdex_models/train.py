@@ -72,7 +72,7 @@ def load_tactile(roots: list[Path], minutes: float | None = None) -> tuple[torch
         digest = hashlib.sha256(np.ascontiguousarray(tactile).tobytes()).hexdigest()
         keep, _ = _frame_mask(root, minutes)
         tactile = tactile if keep is None else tactile[keep]
-        sources.append({"root": str(root), "frames": len(tactile), "tactile_sha256": digest})
+        sources.append({"root": str(root.resolve()), "frames": len(tactile), "tactile_sha256": digest})
         parts.append(tactile)
     return torch.from_numpy(np.concatenate(parts)), sources
 
@@ -88,7 +88,7 @@ def load_frames(
         frames = frames if keep is None else frames[keep]
         videos = sorted((root / "videos" / camera_key(camera)).rglob("*.mp4"))
         digest = hashlib.sha256(b"".join(hashlib.sha256(p.read_bytes()).digest() for p in videos)).hexdigest()
-        sources.append({"root": str(root), "frames": len(frames), "camera": camera, "videos_sha256": digest})
+        sources.append({"root": str(root.resolve()), "frames": len(frames), "camera": camera, "videos_sha256": digest})
         parts.append(frames)
     return torch.from_numpy(np.concatenate(parts)), sources
 

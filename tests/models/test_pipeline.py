@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -61,6 +62,9 @@ def test_index_holds_every_demo_frame_with_its_features(models):
     assert len(np.unique(index.episode)) == 3 and (~index.has_next).sum() == 3
     assert index.info["image_encoder"]["encoder"] == {"name": "resnet18", "image_size": 32, "layer": "last"}
     assert (models["base"] / "pca" / "explained_variance.png").stat().st_size > 1000
+    # absolute paths: the index works from any working directory
+    assert Path(index.info["tactile_encoder"]["path"]).is_absolute()
+    assert all(Path(d["root"]).is_absolute() for d in index.info["datasets"])
 
 
 @pytest.mark.slow

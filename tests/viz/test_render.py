@@ -42,3 +42,8 @@ def test_headless_viewer_screenshot_shows_the_episode(dataset, tmp_path):
     assert camera_view.std() > 15, "the camera view is flat: nothing was drawn"
     colours = np.unique(image.reshape(-1, 3), axis=0)
     assert len(colours) > 2000, f"only {len(colours)} colours: a blank or welcome screen"
+    # the viewer's own UI is grey; camera frames, heat maps and plot lines bring colour
+    # (measured: welcome screen 0.5 % of pixels, this recording ~6.6 %)
+    hsv = cv2.cvtColor(image, cv2.COLOR_BGR2HSV)
+    coloured = float(((hsv[..., 1] > 80) & (hsv[..., 2] > 60)).mean())
+    assert coloured > 0.02, f"only {100 * coloured:.1f} % coloured pixels: nothing of the recording is drawn"
