@@ -107,7 +107,7 @@ def _parser() -> argparse.ArgumentParser:
     add_dataclass_arguments(neighbours, NeighboursVizConfig)
     demo = commands.add_parser(
         "demo",
-        help="synthesize, ingest and validate a small play and demo set",
+        help="the main job at small size: synthesize, ingest, train, index, evaluate, write outputs/demo.rrd",
         description="The main job on an embedded default (what 'make demo' runs).",
     )
     add_dataclass_arguments(demo, DemoConfig)
