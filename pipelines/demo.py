@@ -174,17 +174,17 @@ def _recording(path: Path, demo: Path, index: Path) -> Path:
     from tdex_viz.config import NEIGHBOUR_POLICIES
     from tdex_viz.episode import camera_numbers, episode_layout, log_episode
     from tdex_viz.neighbours import log_neighbours, neighbours_layout
+    from tdex_viz.viewer import save_recording
 
     policies = tuple(NEIGHBOUR_POLICIES.split(","))
     blueprint = rrb.Blueprint(
         rrb.Tabs(episode_layout(camera_numbers(demo), "episode/"), neighbours_layout(policies, 5)),
         collapse_panels=False,
     )
-    rec = rr.RecordingStream("tdex", recording_id="tdex-demo")
-    partial = path.with_name(f".{path.name}.partial")
-    rec.save(str(partial), default_blueprint=blueprint)
-    log_episode(demo, 0, rec, prefix="episode/")
-    log_neighbours(index, demo, 0, rec, k=5, policies=policies)
-    rec.disconnect()
-    partial.replace(path)
+
+    def log(rec: rr.RecordingStream) -> int:
+        log_neighbours(index, demo, 0, rec, k=5, policies=policies)
+        return log_episode(demo, 0, rec, prefix="episode/")
+
+    save_recording(path, "tdex-demo", blueprint, log)
     return path

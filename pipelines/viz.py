@@ -12,35 +12,23 @@ from typing import Any
 from tdex_data.errors import ConfigError
 from tdex_viz.config import EpisodeVizConfig, NeighboursVizConfig, ViewerOptions
 
-APP_ID = "tdex"
-
 
 def _deliver(options: ViewerOptions, name: str, blueprint: Any, log: Callable[[Any], int]) -> int:
     """Log into a file (atomically), the web viewer, or a spawned viewer, as ``options`` say."""
     import rerun as rr
 
-    from tdex_viz.viewer import serve_web, stop, web_url
+    from tdex_viz.viewer import APP_ID, save_recording, serve_web, stop, web_url
 
     options.check()
-    rec = rr.RecordingStream(APP_ID, recording_id=name)
     if options.save is None and not options.web:
+        rec = rr.RecordingStream(APP_ID, recording_id=name)
         rec.spawn(default_blueprint=blueprint)
         frames = log(rec)
         rec.flush()
         print(f"sent {frames} frames of {name} to the viewer")
         return 0
     target = Path(options.save) if options.save is not None else Path(tempfile.mkdtemp(prefix="tdex-viz-")) / "viz.rrd"
-    target.parent.mkdir(parents=True, exist_ok=True)
-    partial = target.with_name(f".{target.name}.partial")
-    rec.save(str(partial), default_blueprint=blueprint)
-    try:
-        frames = log(rec)
-    except BaseException:
-        rec.disconnect()
-        partial.unlink(missing_ok=True)  # nothing half-written stays behind
-        raise
-    rec.disconnect()
-    partial.replace(target)
+    frames = save_recording(target, name, blueprint, log)
     print(f"wrote {frames} frames of {name} to {target} (open it with: rerun {target})")
     if not options.web:
         return 0

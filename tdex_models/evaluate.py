@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import csv
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -111,18 +112,22 @@ class _Folds:
         return np.flatnonzero((self.keys == demo) & self.index.has_next)
 
 
-def _retrieval_row(
-    name: str, group: str, index: FrameIndex, weights: dict[str, float], folds: _Folds, config: EvalConfig
+def _neighbour_row(
+    name: str,
+    group: str,
+    index: FrameIndex,
+    folds: _Folds,
+    config: EvalConfig,
+    choose: Callable[[int, np.ndarray], np.ndarray],
+    note: str,
 ) -> RowResult:
+    """Score a retrieval rule: ``choose(demo, queries)`` gives the index row acted from for each query."""
     started = time.perf_counter()
     errors: dict[str, list[np.ndarray]] = {m: [] for m in METRICS}
     agreement, demos = [], []
     for demo in folds.demos:
-        policy = NearestNeighbourPolicy(
-            index, weights, k=config.k, reject=config.reject, scaling=config.scaling, exclude=folds.keys == demo
-        )
         queries = folds.queries(demo)
-        chosen = policy.rollout({m: index.features[m][queries] for m in weights})
+        chosen = choose(demo, queries)
         for metric, values in action_errors(index.next_action[chosen], index.next_action[queries]).items():
             errors[metric].append(values)
         agreement.append(np.abs(folds.progress[chosen] - folds.progress[queries]) <= config.agreement_window)
@@ -134,30 +139,31 @@ def _retrieval_row(
         demo=np.concatenate(demos),
         agreement=np.concatenate(agreement),
         seconds=time.perf_counter() - started,
-        note="+".join(f"{m}×{w:g}" for m, w in weights.items()),
+        note=note,
     )
+
+
+def _retrieval_row(
+    name: str, group: str, index: FrameIndex, weights: dict[str, float], folds: _Folds, config: EvalConfig
+) -> RowResult:
+    def choose(demo: int, queries: np.ndarray) -> np.ndarray:
+        policy = NearestNeighbourPolicy(
+            index, weights, k=config.k, reject=config.reject, scaling=config.scaling, exclude=folds.keys == demo
+        )
+        return policy.rollout({m: index.features[m][queries] for m in weights})
+
+    note = "+".join(f"{m}×{w:g}" for m, w in weights.items())
+    return _neighbour_row(name, group, index, folds, config, choose, note)
 
 
 def _random_row(index: FrameIndex, folds: _Folds, config: EvalConfig) -> RowResult:
     rng = np.random.default_rng(config.seed)
-    errors: dict[str, list[np.ndarray]] = {m: [] for m in METRICS}
-    agreement, demos = [], []
-    for demo in folds.demos:
-        candidates = np.flatnonzero(index.has_next & (folds.keys != demo))
-        queries = folds.queries(demo)
-        chosen = rng.choice(candidates, size=len(queries))
-        for metric, values in action_errors(index.next_action[chosen], index.next_action[queries]).items():
-            errors[metric].append(values)
-        agreement.append(np.abs(folds.progress[chosen] - folds.progress[queries]) <= config.agreement_window)
-        demos.append(np.full(len(queries), demo))
-    return RowResult(
-        name="Random neighbour",
-        group="baseline",
-        errors={m: np.concatenate(v) for m, v in errors.items()},
-        demo=np.concatenate(demos),
-        agreement=np.concatenate(agreement),
-        note="uniform over the other demonstrations",
-    )
+
+    def choose(demo: int, queries: np.ndarray) -> np.ndarray:
+        return rng.choice(np.flatnonzero(index.has_next & (folds.keys != demo)), size=len(queries))
+
+    note = "uniform over the other demonstrations"
+    return _neighbour_row("Random neighbour", "baseline", index, folds, config, choose, note)
 
 
 def _bc_row(index: FrameIndex, folds: _Folds, config: EvalConfig, progress: bool) -> RowResult | None:

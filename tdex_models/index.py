@@ -41,6 +41,7 @@ from tdex_data.dataset_columns import read_columns
 from tdex_data.errors import DatasetError, ModelError
 from tdex_data.ingest_meta import column_digest, package_version
 from tdex_models.checkpoint import Encoder, load_encoder, read_config
+from tdex_models.encoders import FeatureEncoder
 from tdex_models.image_encoder import ImageEncoder
 from tdex_models.tactile_features import PcaFeatures, SumFeatures
 
@@ -115,23 +116,21 @@ def embed_tactile(encoder: Encoder, tactile: np.ndarray, progress: bool = False)
         return encoder.transform(tactile)
     if isinstance(encoder, ImageEncoder):
         raise ValueError("an image encoder cannot embed tactile data")
-    encoder.eval()
-    data = torch.from_numpy(np.array(tactile, dtype=np.float32))
-    parts = [encoder(data[s : s + EMBED_BATCH]).numpy() for s in _batches(len(data), progress, "tactile")]
-    return np.concatenate(parts).astype(np.float32) if parts else np.zeros((0, encoder.feature_dim), np.float32)
+    return _embed(encoder, torch.from_numpy(np.array(tactile, dtype=np.float32)), progress, "tactile")
 
 
 @torch.no_grad()
 def embed_frames(encoder: ImageEncoder, frames: np.ndarray, progress: bool = False) -> np.ndarray:
     """(N, H, W, 3) uint8 frames -> (N, D) float32 image features."""
+    return _embed(encoder, torch.from_numpy(frames), progress, "image")
+
+
+def _embed(encoder: FeatureEncoder, data: torch.Tensor, progress: bool, what: str) -> np.ndarray:
+    """Features of ``data`` in batches of EMBED_BATCH (caller holds torch.no_grad), float32."""
     encoder.eval()
-    data = torch.from_numpy(frames)
-    parts = [encoder(data[s : s + EMBED_BATCH]).numpy() for s in _batches(len(data), progress, "image")]
+    batches = tqdm(range(0, len(data), EMBED_BATCH), desc=f"embedding {what}", disable=not progress, leave=False)
+    parts = [encoder(data[s : s + EMBED_BATCH]).numpy() for s in batches]
     return np.concatenate(parts).astype(np.float32) if parts else np.zeros((0, encoder.feature_dim), np.float32)
-
-
-def _batches(count: int, progress: bool, what: str) -> Any:
-    return tqdm(range(0, count, EMBED_BATCH), desc=f"embedding {what}", disable=not progress, leave=False)
 
 
 def _next_actions(actions: np.ndarray, episodes: np.ndarray) -> np.ndarray:

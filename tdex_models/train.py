@@ -58,10 +58,12 @@ def _first_minutes(times: np.ndarray, episodes: np.ndarray, minutes: float) -> n
     return keep
 
 
-def _frame_mask(root: Path, minutes: float | None) -> tuple[np.ndarray | None, np.ndarray]:
+def _frame_mask(root: Path, minutes: float | None) -> np.ndarray | None:
+    """Mask of the frames in the first ``minutes`` of a dataset (None: keep all, nothing read)."""
+    if minutes is None:
+        return None
     columns = read_columns(root, [SOURCE_TIME, "episode_index"])
-    keep = None if minutes is None else _first_minutes(columns[SOURCE_TIME], columns["episode_index"], minutes)
-    return keep, columns["episode_index"]
+    return _first_minutes(columns[SOURCE_TIME], columns["episode_index"], minutes)
 
 
 def load_tactile(roots: list[Path], minutes: float | None = None) -> tuple[torch.Tensor, list[dict[str, Any]]]:
@@ -70,7 +72,7 @@ def load_tactile(roots: list[Path], minutes: float | None = None) -> tuple[torch
     for root in roots:
         tactile = read_columns(root, [TACTILE])[TACTILE]
         digest = hashlib.sha256(np.ascontiguousarray(tactile).tobytes()).hexdigest()
-        keep, _ = _frame_mask(root, minutes)
+        keep = _frame_mask(root, minutes)
         tactile = tactile if keep is None else tactile[keep]
         sources.append({"root": str(root.resolve()), "frames": len(tactile), "tactile_sha256": digest})
         parts.append(tactile)
@@ -84,7 +86,7 @@ def load_frames(
     parts, sources = [], []
     for root in roots:
         frames = read_camera_frames(root, camera, size=(size, size))
-        keep, _ = _frame_mask(root, minutes)
+        keep = _frame_mask(root, minutes)
         frames = frames if keep is None else frames[keep]
         videos = sorted((root / "videos" / camera_key(camera)).rglob("*.mp4"))
         digest = hashlib.sha256(b"".join(hashlib.sha256(p.read_bytes()).digest() for p in videos)).hexdigest()

@@ -151,9 +151,10 @@ def log_episode(
     for camera in camera_numbers(root):
         frames = camera_frames_of_episodes(root, camera, _scaled(root, camera, image_scale), episodes=[episode])[0]
         send_images(rec, f"{prefix}cameras/cam_{camera}", times, frames, jpeg_quality)
-    for name, images in tactile_views(tactile, TactileColours.from_stats(root)).items():
+    colours = TactileColours.from_stats(root)
+    for name, images in tactile_views(tactile, colours).items():
         send_images(rec, f"{prefix}tactile/{name}", times, images, None)
-    log_hand(rec, times, tactile, TactileColours.from_stats(root), prefix)
+    log_hand(rec, times, tactile, colours, prefix)
     joints = [f"joint {j}" for j in range(NUM_HAND_JOINTS)]
     _scalars(rec, f"{prefix}series/hand_joints/state", times, state[:, :NUM_HAND_JOINTS], joints)
     _scalars(rec, f"{prefix}series/hand_joints/action", times, action[:, :NUM_HAND_JOINTS], joints)

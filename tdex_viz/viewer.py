@@ -12,11 +12,35 @@ import shutil
 import signal
 import subprocess
 import sys
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 from tdex_data.errors import ConfigError
 
 LOCALHOST = "127.0.0.1"
+APP_ID = "tdex"  # the Rerun application of every tdex recording
+
+
+def save_recording(path: Path, recording_id: str, blueprint: Any, log: Callable[[Any], int]) -> int:
+    """Write ``log(recording)`` to ``path`` atomically (a ``.partial`` file renamed when complete,
+    removed on failure); returns what ``log`` returns (the frame count)."""
+    import rerun as rr
+
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    partial = path.with_name(f".{path.name}.partial")
+    rec = rr.RecordingStream(APP_ID, recording_id=recording_id)
+    rec.save(str(partial), default_blueprint=blueprint)
+    try:
+        frames = log(rec)
+    except BaseException:
+        rec.disconnect()
+        partial.unlink(missing_ok=True)  # nothing half-written stays behind
+        raise
+    rec.disconnect()
+    partial.replace(path)
+    return frames
 
 
 def rerun_binary() -> str:

@@ -9,21 +9,16 @@ import numpy as np
 import pytest
 
 from pipelines.cli import main
-from tdex_data.config import IngestConfig
 from tdex_data.contract import TACTILE
 from tdex_data.dataset_columns import read_columns
-from tdex_data.ingest import ingest
 from tdex_models.index import load_index
 
 
 @pytest.fixture(scope="module")
 def models(raw_factory, tmp_path_factory):
     base = tmp_path_factory.mktemp("pipeline")
-    play_raw = raw_factory.get("play", recordings=1, seconds=12.0, cameras=1)
-    demo_raw = raw_factory.get("demo", recordings=3, seconds=10.0, cameras=1)
-    play, demo = base / "play", base / "demo"
-    ingest(IngestConfig(raw_root=play_raw, output_root=play, repo_id="t/play", kind="play", workers=1), progress=False)
-    ingest(IngestConfig(raw_root=demo_raw, output_root=demo, repo_id="t/demo", kind="demo", workers=1), progress=False)
+    play = raw_factory.dataset(base / "play", "play", recordings=1, seconds=12.0, cameras=1)
+    demo = raw_factory.dataset(base / "demo", "demo", recordings=3, seconds=10.0, cameras=1)
     common = ["--epochs=1", "--seed=0"]
     assert main(["train", f"--datasets={play}", f"--out={base / 'cnn3'}", "--batch-size=32", *common]) == 0
     assert main(["train", f"--datasets={play}", f"--out={base / 'pca'}", "--architecture=pca"]) == 0

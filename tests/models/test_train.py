@@ -7,11 +7,9 @@ import json
 import pytest
 import torch
 
-from tdex_data.config import IngestConfig
 from tdex_data.contract import TACTILE
 from tdex_data.dataset_columns import read_columns
 from tdex_data.errors import ConfigError
-from tdex_data.ingest import ingest
 from tdex_models.checkpoint import CONFIG_FILE, load_encoder
 from tdex_models.config import TrainConfig
 from tdex_models.train import train
@@ -19,10 +17,8 @@ from tdex_models.train import train
 
 @pytest.fixture(scope="module")
 def dataset(raw_factory, tmp_path_factory):
-    raw = raw_factory.get("play", recordings=1, seconds=4.0, cameras=0)
     out = tmp_path_factory.mktemp("train") / "play"
-    ingest(IngestConfig(raw_root=raw, output_root=out, repo_id="t/play", rule="none", workers=1), progress=False)
-    return out
+    return raw_factory.dataset(out, recordings=1, seconds=4.0, cameras=0, rule="none")
 
 
 def _config(dataset, out, **kwargs):
