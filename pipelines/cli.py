@@ -9,6 +9,8 @@
     tdex eval     --index=DIR --out=DIR [--representations=NAME=CKPT,...]
     tdex viz      episode DATASET_ROOT --episode=N [--save=FILE.rrd | --web]
     tdex viz      neighbours --index=DIR --dataset=ROOT --episode=N [--k=5] [--save=FILE.rrd | --web]
+    tdex publish  DATASET_ROOT --repo-id=USER/NAME [--private] [--tags=...] [--revision=BRANCH] [--dry-run]
+    tdex publish-model CKPT --repo-id=USER/NAME [--private] [--tags=...] [--revision=BRANCH] [--dry-run]
     tdex demo
 
 Errors of the toolkit's own kinds are printed as one line, with exit status 1.
@@ -27,8 +29,9 @@ from tdex_data.errors import TdexError
 def _parser() -> argparse.ArgumentParser:
     from pipelines.demo import DemoConfig
     from tdex_data.config import IngestConfig
+    from tdex_data.hub_config import PublishConfig
     from tdex_data.synth import SynthConfig
-    from tdex_models.config import EvalConfig, IndexConfig, TrainConfig
+    from tdex_models.config import EvalConfig, IndexConfig, PublishModelConfig, TrainConfig
     from tdex_viz.config import EpisodeVizConfig, NeighboursVizConfig
 
     parser = argparse.ArgumentParser(
@@ -105,6 +108,27 @@ def _parser() -> argparse.ArgumentParser:
         "NN-Image, NN-Tactile tabs), per-modality distances as bars, and the neighbour the policy chose.",
     )
     add_dataclass_arguments(neighbours, NeighboursVizConfig)
+    hub = (
+        " The Hub is HF_ENDPOINT (default huggingface.co) and the token HF_TOKEN (or 'hf auth login'). Re-running "
+        "is safe: unchanged files are not sent, the same content makes no new revision, an interrupted upload "
+        "resumes."
+    )
+    publish = commands.add_parser(
+        "publish",
+        help="push a dataset to a Hub with its dataset card (tactile layout, streams, lineage)",
+        description="Validate a dataset and push it with LeRobot's push_to_hub (creating the version tag LeRobot "
+        "loads), with a dataset card from datasets/templates/dataset_card.md and the tactile layout figure." + hub,
+    )
+    publish.add_argument("dataset_root", type=Path, nargs="?", metavar="DATASET_ROOT", help="dataset (or --root)")
+    add_dataclass_arguments(publish, PublishConfig)
+    publish_model = commands.add_parser(
+        "publish-model",
+        help="push an encoder checkpoint to a Hub with its model card (data fingerprints, config, loss curve)",
+        description="Push a checkpoint folder written by tdex train as a model repository, with a model card from "
+        "datasets/templates/model_card.md and the loss curve." + hub,
+    )
+    publish_model.add_argument("ckpt", type=Path, nargs="?", metavar="CKPT", help="checkpoint (or --checkpoint)")
+    add_dataclass_arguments(publish_model, PublishModelConfig)
     demo = commands.add_parser(
         "demo",
         help="the main job at small size: synthesize, ingest, train, index, evaluate, write outputs/demo.rrd",
@@ -160,6 +184,18 @@ def main(argv: list[str] | None = None) -> int:
                 config = dataclass_from_args(EpisodeVizConfig, args)
                 return viz.run_episode(replace(config, dataset=args.root) if args.root else config)
             return viz.run_neighbours(dataclass_from_args(NeighboursVizConfig, args))
+        if args.command in ("publish", "publish-model"):
+            from dataclasses import replace
+
+            from pipelines import publish
+            from tdex_data.hub_config import PublishConfig
+            from tdex_models.config import PublishModelConfig
+
+            if args.command == "publish":
+                config = dataclass_from_args(PublishConfig, args)
+                return publish.run_dataset(replace(config, root=args.dataset_root) if args.dataset_root else config)
+            model = dataclass_from_args(PublishModelConfig, args)
+            return publish.run_model(replace(model, checkpoint=args.ckpt) if args.ckpt else model)
         from pipelines import demo
 
         return demo.run(dataclass_from_args(demo.DemoConfig, args))

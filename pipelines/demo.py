@@ -164,6 +164,8 @@ def _models(config: DemoConfig, play: Path, demo: Path) -> None:
     rrd = _recording(config.out / "demo.rrd", demo, index_config.out)
     print(f"wrote {rrd}; open it with: .venv/bin/rerun {rrd}")
     print(f"or in a browser: .venv/bin/tdex viz episode {demo} --episode=0 --web")
+    play = config.out / "datasets" / "play"
+    print(f"publish the play set: .venv/bin/tdex publish {play} --repo-id=USER/NAME --dry-run (then without)")
 
 
 def _recording(path: Path, demo: Path, index: Path) -> Path:

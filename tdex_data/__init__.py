@@ -28,6 +28,8 @@ _EXPORTS = {
     "validate": "tdex_data.validate",
     "ValidationReport": "tdex_data.validate",
     "describe": "tdex_data.info",
+    "PublishConfig": "tdex_data.hub_config",
+    "publish_dataset": "tdex_data.publish",
     # data access
     "RawRecording": "tdex_data.raw_format",
     "RecordingWriter": "tdex_data.raw_format",
@@ -41,6 +43,7 @@ _EXPORTS = {
     "AlignmentError": "tdex_data.errors",
     "DatasetError": "tdex_data.errors",
     "ConfigError": "tdex_data.errors",
+    "HubError": "tdex_data.errors",
 }
 
 __all__, __getattr__, __dir__ = lazy_exports("tdex_data", _EXPORTS)

@@ -108,6 +108,17 @@ SOURCE_TIME = "observation.source_time"
 SOURCE_INDEX = "observation.source_index"
 CAMERA_KEY = "observation.images.cam_{camera}"
 
+# What each feature holds, for dataset cards and docs.
+FEATURE_DESCRIPTIONS = {
+    TACTILE: "the raw XELA `sensor_values` sample, flattened (pad, taxel, axis); names like `pad03_taxel07_z`",
+    STATE: "16 hand joint positions (rad), arm xyz (m), arm quaternion xyzw",
+    EFFORT: "hand joint efforts (the torque of the NN-Torque baseline)",
+    FINGERTIPS: "FK of the hand state: index, middle, ring, thumb tip xyz in the palm frame (m)",
+    ACTION: "commanded hand joints, then arm xyz and quaternion, at the same step",
+    SOURCE_TIME: "the step's time on the recording clock (s); exact only through `tdex_data.read_columns`",
+    SOURCE_INDEX: "the raw row used in each stream (lineage): `tactile, hand, hand_command, arm, cam_<i>...`",
+}
+
 DATASET_KINDS = ("play", "demo")  # one descriptor per kind in datasets/<kind>.json
 TDEX_META_FILE = "meta/tdex_ingest.json"  # our own metadata (lerobot drops unknown info.json keys)
 ROBOT_TYPE = "allegro_kinova"

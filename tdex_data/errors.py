@@ -66,3 +66,15 @@ class ModelError(TdexError):
 
     def __reduce__(self) -> tuple[Any, ...]:
         return (type(self), (self.path, self.problem))
+
+
+class HubError(TdexError):
+    """Publishing to (or reading from) a Hub failed: the repo, and what went wrong."""
+
+    def __init__(self, repo_id: str, problem: str):
+        self.repo_id = repo_id
+        self.problem = problem
+        super().__init__(f"{repo_id}: {problem}")
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return (type(self), (self.repo_id, self.problem))

@@ -32,6 +32,8 @@ _EXPORTS = {
     "BehaviourCloning": "tdex_models.bc",
     "train_bc": "tdex_models.bc",
     "evaluate": "tdex_models.evaluate",
+    "PublishModelConfig": "tdex_models.config",
+    "publish_model": "tdex_models.publish",
 }
 
 __all__, __getattr__, __dir__ = lazy_exports("tdex_models", _EXPORTS)

@@ -6,6 +6,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from tdex_data.errors import ConfigError
+from tdex_data.hub_config import HubOptions
 
 ENCODERS = ("alexnet", "resnet18", "cnn3", "stacked", "shared", "raw")  # see tdex_models.encoders
 FIXED_FEATURES = ("pca", "sum")  # fitted, not trained: see tdex_models.tactile_features
@@ -171,3 +172,16 @@ class EvalConfig:
             raise ConfigError(f"--scaling must be one of {', '.join(SCALINGS)}, got {self.scaling!r}")
         if self.k < 1 or self.reject < 0 or self.bc_epochs < 0 or not 0 < self.agreement_window <= 1:
             raise ConfigError("--k must be >= 1, --reject and --bc-epochs >= 0, --agreement-window in (0, 1]")
+
+
+@dataclass
+class PublishModelConfig(HubOptions):
+    """Options of `tdex publish-model`: an encoder checkpoint written by `tdex train`."""
+
+    # the checkpoint folder (model.safetensors + config.json), e.g. outputs/models/tactile_cnn3/best
+    checkpoint: Path | None = field(default=None, metadata={"help": "checkpoint folder (or CKPT)"})
+
+    def check(self) -> None:
+        super().check()
+        if self.checkpoint is None:
+            raise ConfigError("give the checkpoint: tdex publish-model CKPT --repo-id=USER/NAME")

@@ -34,6 +34,36 @@ def explained_variance(path: Path, ratio: np.ndarray, kept: int) -> Path:
     return path
 
 
+def loss_curve_png(losses: list[float], kept_epoch: int | None, title: str) -> bytes:
+    """PNG bytes of the loss per epoch, the kept epoch (1-based) marked; no matplotlib version in the bytes."""
+    import io
+
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(6, 3.6), dpi=110)
+    epochs = np.arange(1, len(losses) + 1)
+    ax.plot(epochs, losses, marker="o", color="tab:blue", label="BYOL loss (epoch mean)")
+    if kept_epoch is not None and 1 <= kept_epoch <= len(losses):
+        loss = losses[kept_epoch - 1]
+        ax.scatter(
+            [kept_epoch],
+            [loss],
+            s=90,
+            facecolors="none",
+            edgecolors="tab:red",
+            zorder=3,
+            label=f"kept: epoch {kept_epoch}, loss {loss:.4f}",
+        )
+    ax.set(xlabel="epoch", ylabel="loss", title=title)
+    ax.xaxis.get_major_locator().set_params(integer=True)
+    ax.grid(alpha=0.3)
+    ax.legend(loc="upper right")
+    fig.tight_layout()
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", metadata={"Software": None})
+    plt.close(fig)
+    return buffer.getvalue()
+
+
 GROUP_COLOURS = {"policy": "tab:blue", "baseline": "tab:gray", "representation": "tab:orange"}
 
 

@@ -17,6 +17,7 @@ os.environ["HF_HUB_OFFLINE"] = "1"
 
 import pytest  # noqa: E402
 
+from tests.fixtures.hub_server import LocalHub  # noqa: E402
 from tests.fixtures.recordings import RawFactory  # noqa: E402
 
 
@@ -24,3 +25,11 @@ from tests.fixtures.recordings import RawFactory  # noqa: E402
 def raw_factory(tmp_path_factory: pytest.TempPathFactory) -> RawFactory:
     """Builds (and caches) synthetic raw recording sets; copy before damaging one."""
     return RawFactory(tmp_path_factory.mktemp("raw"))
+
+
+@pytest.fixture
+def hub(tmp_path: Path):
+    """A Hub-compatible server on 127.0.0.1 (tests.fixtures.hub_server), stopped after the test."""
+    with LocalHub(tmp_path / "hub-storage") as server:
+        yield server
+        assert not server.server_errors, server.server_errors[0]
