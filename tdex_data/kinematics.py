@@ -22,7 +22,7 @@ KINEMATICS_FILE = Path(__file__).parent / "assets" / "allegro_right_hand_kinemat
 FK_BLOCK_ROWS = 16384  # joint vectors transformed at once; keeps FK memory flat in recording length
 
 
-def _rpy_matrix(rpy: list[float]) -> np.ndarray:
+def rpy_matrix(rpy: list[float]) -> np.ndarray:
     """URDF fixed-axis roll-pitch-yaw: R = Rz(yaw) Ry(pitch) Rx(roll)."""
     r, p, y = rpy
     cr, sr, cp, sp, cy, sy = np.cos(r), np.sin(r), np.cos(p), np.sin(p), np.cos(y), np.sin(y)
@@ -117,7 +117,7 @@ def _joint(index: int, spec: dict) -> _Joint:
     cross = _cross_matrix(spec["axis"])
     return _Joint(
         index=index,
-        rotation=_rpy_matrix(spec["origin_rpy"]),
+        rotation=rpy_matrix(spec["origin_rpy"]),
         translation=np.asarray(spec["origin_xyz"], dtype=np.float64),
         cross=cross,
         cross2=cross @ cross,

@@ -25,16 +25,12 @@ and ``_2``; the script behind a recording can also be inspected without writing 
 
 from __future__ import annotations
 
-import multiprocessing
-import shutil
-import tempfile
-from concurrent.futures import FIRST_EXCEPTION, Future, ProcessPoolExecutor, wait
 from dataclasses import dataclass, field
+from functools import partial
 from pathlib import Path
 
 import cv2
 import numpy as np
-from tqdm import tqdm
 
 from tdex_data.contract import (
     ARM_STREAM,
@@ -53,9 +49,9 @@ from tdex_data.contract import (
 from tdex_data.errors import ConfigError
 from tdex_data.kinematics import allegro_right_hand
 from tdex_data.raw_format import RecordingWriter
+from tdex_data.recording_set import write_recording_set
 
 # --- Recordings and clocks ------------------------------------------------------------------
-RECORDING_PREFIX = "demonstration_"  # Open-Teach names every recording folder so, play included
 MIN_IMAGE_SIDE = 64  # smallest camera height/width accepted (pixels, must also be even)
 BASE_EPOCH_S = 1702480000.0  # ROS epoch seconds of the first synthetic session (Dec 2023)
 RECORDING_SPACING_S = 60.0  # idle time between consecutive recordings, on top of their length
@@ -218,17 +214,6 @@ class SynthConfig:
 # =============================================================================================
 
 
-def recording_name(number: int) -> str:
-    """Folder name of recording ``number`` (from 1), e.g. ``demonstration_3``."""
-    return f"{RECORDING_PREFIX}{number}"
-
-
-def _existing_recordings(out: Path) -> list[Path]:
-    if not out.is_dir():
-        return []
-    return sorted(p for p in out.iterdir() if p.is_dir() and p.name.startswith(RECORDING_PREFIX))
-
-
 def synthesize(config: SynthConfig, progress: bool = True) -> list[Path]:
     """Write ``config.recordings`` synthetic recordings under ``config.out``; return their paths.
 
@@ -238,73 +223,16 @@ def synthesize(config: SynthConfig, progress: bool = True) -> list[Path]:
     ``config.overwrite``, which replaces all of them. Raises `ConfigError` for invalid options.
     """
     config.validate()
-    out = Path(config.out)
-    if out.exists() and not out.is_dir():
-        raise ConfigError(f"synth: {out} exists and is not a folder")
-    existing = _existing_recordings(out)
-    if existing and not config.overwrite:
-        raise ConfigError(
-            f"synth: {out} already holds {len(existing)} recording(s) ({existing[0].name}, ...); "
-            "pass --overwrite (overwrite=True) to replace them"
-        )
-    out.parent.mkdir(parents=True, exist_ok=True)
-    staging = Path(tempfile.mkdtemp(prefix=f".{out.name}.synth-", dir=out.parent))
-    try:
-        numbers = list(range(1, config.recordings + 1))
-        _write_all(config, numbers, staging / "new", progress)
-        return _move_into_place(out, staging, numbers)
-    finally:
-        shutil.rmtree(staging, ignore_errors=True)
-
-
-def _write_all(config: SynthConfig, numbers: list[int], folder: Path, progress: bool) -> None:
-    """Write every recording into ``folder``, in this process or a spawn-context pool."""
-    folder.mkdir()
-    bar = tqdm(total=len(numbers), desc=f"synth {config.kind}", unit="recording", disable=not progress)
-    with bar:
-        if config.workers == 1 or len(numbers) == 1:
-            for number in numbers:
-                _write_recording(config, number, folder / recording_name(number))
-                bar.update()
-            return
-        context = multiprocessing.get_context("spawn")
-        with ProcessPoolExecutor(max_workers=min(config.workers, len(numbers)), mp_context=context) as pool:
-            futures: list[Future[Path]] = [
-                pool.submit(_write_recording, config, n, folder / recording_name(n)) for n in numbers
-            ]
-            pending = set(futures)
-            while pending:
-                done, pending = wait(pending, return_when=FIRST_EXCEPTION)
-                for future in done:
-                    if future.exception() is not None:
-                        for other in pending:
-                            other.cancel()
-                        future.result()  # re-raises the worker's error
-                    bar.update()
-
-
-def _move_into_place(out: Path, staging: Path, numbers: list[int]) -> list[Path]:
-    """Swap the staged recordings into ``out``; restore the old ones if a move fails."""
-    out.mkdir(parents=True, exist_ok=True)
-    old = staging / "old"
-    old.mkdir()
-    moved_old: list[Path] = []
-    moved_new: list[Path] = []
-    try:
-        for path in _existing_recordings(out):
-            path.rename(old / path.name)
-            moved_old.append(path)
-        for number in numbers:
-            target = out / recording_name(number)
-            (staging / "new" / target.name).rename(target)
-            moved_new.append(target)
-    except BaseException:
-        for target in moved_new:
-            target.rename(staging / "new" / target.name)
-        for path in moved_old:
-            (old / path.name).rename(path)
-        raise
-    return [out / recording_name(n) for n in numbers]
+    write_one = partial(_write_recording, config)
+    return write_recording_set(
+        Path(config.out),
+        config.recordings,
+        write_one,
+        workers=config.workers,
+        overwrite=config.overwrite,
+        what=f"synth {config.kind}",
+        progress=progress,
+    )
 
 
 def _write_recording(config: SynthConfig, number: int, folder: Path) -> Path:
