@@ -4,13 +4,13 @@ PYTHON  ?= python3
 BIN     := $(VENV)/bin
 STAMP   := $(VENV)/.tdex-installed
 
-.PHONY: demo test lint bench-ingest bench-knn bench-byol bench-representations clean system-deps
+.PHONY: demo test lint bench-ingest bench-knn bench-byol bench-representations bench-sim clean system-deps
 
 demo: $(STAMP)
 	$(BIN)/tdex demo
 
 test: $(STAMP) system-deps lint
-	$(BIN)/python -m pytest --cov=tdex_data --cov=tdex_models --cov=tdex_viz --cov=pipelines --cov-report=term:skip-covered
+	$(BIN)/python -m pytest --cov=tdex_data --cov=tdex_models --cov=tdex_viz --cov=tdex_sim --cov=pipelines --cov-report=term:skip-covered
 
 lint: $(STAMP)
 	$(BIN)/ruff check .
@@ -29,15 +29,21 @@ bench-byol: $(STAMP)
 bench-representations: $(STAMP)
 	$(BIN)/python benchmarks/representations.py
 
+bench-sim: $(STAMP)
+	$(BIN)/tdex bench sim --out=outputs/bench_sim --overwrite
+
 # torchcodec (LeRobot's fast video decoder) needs FFmpeg's shared libraries from Debian; the
-# viewer's rendering test needs Mesa's Vulkan drivers (headless Rerun viewer).
+# viewer's rendering test needs Mesa's Vulkan drivers (headless Rerun viewer); the simulator
+# renders offscreen through Mesa's EGL (MUJOCO_GL=egl).
 system-deps:
 	@missing=""; \
 	command -v ffmpeg >/dev/null 2>&1 || missing="$$missing ffmpeg"; \
-	dpkg-query -W -f='$${Status}' mesa-vulkan-drivers 2>/dev/null | grep -q "install ok installed" || \
-	  missing="$$missing mesa-vulkan-drivers"; \
+	for package in mesa-vulkan-drivers libegl-mesa0 libgl1-mesa-dri; do \
+	  dpkg-query -W -f='$${Status}' $$package 2>/dev/null | grep -q "install ok installed" || \
+	    missing="$$missing $$package"; \
+	done; \
 	if [ -n "$$missing" ]; then \
-	  echo "installing$$missing (ffmpeg: torchcodec; mesa-vulkan-drivers: the viewer rendering test)"; \
+	  echo "installing$$missing (ffmpeg: torchcodec; mesa: viewer rendering test and simulator cameras)"; \
 	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $$missing >/dev/null; \
 	fi
 

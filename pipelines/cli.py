@@ -11,6 +11,9 @@
     tdex viz      neighbours --index=DIR --dataset=ROOT --episode=N [--k=5] [--save=FILE.rrd | --web]
     tdex publish  DATASET_ROOT --repo-id=USER/NAME [--private] [--tags=...] [--revision=BRANCH] [--dry-run]
     tdex publish-model CKPT --repo-id=USER/NAME [--private] [--tags=...] [--revision=BRANCH] [--dry-run]
+    tdex sim      play --out=DIR [--minutes=2] [--seed=0] [--cameras=2]
+    tdex sim      demos --task=joystick --n=6 --out=DIR [--seed=0]
+    tdex bench    sim [--quick] [--out=outputs/bench] [--tasks=...] [--policies=...]
     tdex demo
 
 Errors of the toolkit's own kinds are printed as one line, with exit status 1.
@@ -32,6 +35,7 @@ def _parser() -> argparse.ArgumentParser:
     from tdex_data.hub_config import PublishConfig
     from tdex_data.synth import SynthConfig
     from tdex_models.config import EvalConfig, IndexConfig, PublishModelConfig, TrainConfig
+    from tdex_sim.config import SimBenchConfig, SimDemosConfig, SimPlayConfig
     from tdex_viz.config import EpisodeVizConfig, NeighboursVizConfig
 
     parser = argparse.ArgumentParser(
@@ -129,6 +133,40 @@ def _parser() -> argparse.ArgumentParser:
     )
     publish_model.add_argument("ckpt", type=Path, nargs="?", metavar="CKPT", help="checkpoint (or --checkpoint)")
     add_dataclass_arguments(publish_model, PublishModelConfig)
+    sim = commands.add_parser(
+        "sim",
+        help="record in the MuJoCo simulator (Allegro hand, 15 tactile pads) in the Open-Teach layout",
+        description="Simulated recordings that tdex ingest reads like real ones: 500 Hz physics, tactile 100 Hz, "
+        "hand 300 Hz, arm 60 Hz, cameras 30 Hz, each on its own clock.",
+    )
+    sims = sim.add_subparsers(dest="sim_command", required=True, metavar="WHAT")
+    play = sims.add_parser(
+        "play",
+        help="task-agnostic play (reach, grasp, pinch, push, fidget near objects)",
+        description="Task-agnostic, contact-rich play around random objects, deterministic from --seed, cut into "
+        "recordings of at most a minute.",
+    )
+    add_dataclass_arguments(play, SimPlayConfig)
+    demos = sims.add_parser(
+        "demos",
+        help="scripted expert demonstrations of a task (kept only when they succeed)",
+        description="Expert demonstrations of a simulated task from random start configurations; each recording "
+        "also holds tdex_sim.json (the start configuration, hidden parameters and outcome).",
+    )
+    add_dataclass_arguments(demos, SimDemosConfig)
+    bench = commands.add_parser(
+        "bench",
+        help="closed-loop benchmarks (sim: success rates of every policy in the simulator)",
+        description="Benchmarks that run the whole chain.",
+    )
+    benches = bench.add_subparsers(dest="bench_command", required=True, metavar="WHAT")
+    bench_sim = benches.add_parser(
+        "sim",
+        help="play + demos -> ingest -> BYOL -> index -> closed-loop rollouts -> success-rate table",
+        description="The T-Dex chain in the simulator, ending in a success-rate table (tasks x policies, Wilson "
+        "95 %% intervals), videos of a success and a failure per cell, under --out.",
+    )
+    add_dataclass_arguments(bench_sim, SimBenchConfig)
     demo = commands.add_parser(
         "demo",
         help="the main job at small size: synthesize, ingest, train, index, evaluate, write outputs/demo.rrd",
@@ -184,6 +222,15 @@ def main(argv: list[str] | None = None) -> int:
                 config = dataclass_from_args(EpisodeVizConfig, args)
                 return viz.run_episode(replace(config, dataset=args.root) if args.root else config)
             return viz.run_neighbours(dataclass_from_args(NeighboursVizConfig, args))
+        if args.command in ("sim", "bench"):
+            from pipelines import sim
+            from tdex_sim.config import SimBenchConfig, SimDemosConfig, SimPlayConfig
+
+            if args.command == "bench":
+                return sim.run_bench(dataclass_from_args(SimBenchConfig, args))
+            if args.sim_command == "demos":
+                return sim.run_demos(dataclass_from_args(SimDemosConfig, args))
+            return sim.run_play(dataclass_from_args(SimPlayConfig, args))
         if args.command in ("publish", "publish-model"):
             from dataclasses import replace
 

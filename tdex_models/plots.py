@@ -64,6 +64,27 @@ def loss_curve_png(losses: list[float], kept_epoch: int | None, title: str) -> b
     return buffer.getvalue()
 
 
+def success_vs_play(path: Path, curves: dict[str, list[tuple[float, float, float, float]]]) -> Path:
+    """Success rate against minutes of play per task: points ``(minutes, rate, ci_low, ci_high)``."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(6, 4), dpi=120)
+    for task, points in curves.items():
+        x, rate, low, high = (np.array(v) for v in zip(*sorted(points), strict=True))
+        ax.errorbar(x, rate * 100, yerr=[(rate - low) * 100, (high - rate) * 100], marker="o", capsize=3, label=task)
+    ax.set(
+        xlabel="minutes of play (tactile BYOL)",
+        ylabel="T-Dex success (%)",
+        ylim=(-5, 105),
+        title="Play amount (Wilson 95 % intervals)",
+    )
+    ax.grid(alpha=0.3)
+    ax.legend(loc="lower right")
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+    return path
+
+
 GROUP_COLOURS = {"policy": "tab:blue", "baseline": "tab:gray", "representation": "tab:orange"}
 
 

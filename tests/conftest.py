@@ -14,6 +14,7 @@ _CACHE = Path(tempfile.mkdtemp(prefix="tdex-tests-hf-"))
 os.environ["HF_HOME"] = str(_CACHE / "hf")
 os.environ["HF_LEROBOT_HOME"] = str(_CACHE / "lerobot")
 os.environ["HF_HUB_OFFLINE"] = "1"
+os.environ.setdefault("MUJOCO_GL", "egl")  # offscreen rendering of tdex_sim; read when mujoco is imported
 
 import pytest  # noqa: E402
 

@@ -1,0 +1,391 @@
+"""`tdex bench sim`: the whole T-Dex chain in the simulator, ending in closed-loop success rates.
+
+Stages, each the library call behind a CLI stage (the equivalent commands are written to
+``commands.sh``): simulated play and expert demonstrations (`tdex sim`), ingestion (1 cm play,
+2 cm demos, `tdex ingest`), BYOL tactile on play and image on the demos plus a tactile encoder
+on the demos only for NN-Task (`tdex train`), one index per task (`tdex index`), then rollouts:
+every policy from the same fixed start configurations of every task, with a Wilson 95 %
+interval per cell. Writes ``results.md`` / ``results.json`` (table, configuration, seeds,
+versions) and one video of a success and of a failure per cell under ``videos/``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import shutil
+import sys
+import time
+from dataclasses import asdict, dataclass, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from tdex_data.errors import ConfigError
+from tdex_sim.config import SimBenchConfig, SimDemosConfig, SimPlayConfig
+from tdex_sim.tasks import TASKS, start_configurations
+
+START_SEED_OFFSET = 1000  # the rollouts' start configurations never coincide with a demonstration's
+BENCH_POLICIES = ("T-Dex", "NN-Image", "NN-Tactile", "NN-Task", "NN-Torque", "BC")
+
+
+def wilson(successes: int, n: int, z: float = 1.96) -> tuple[float, float]:
+    """Wilson score interval of a binomial proportion (95 % by default)."""
+    if n == 0:
+        return (0.0, 1.0)
+    p = successes / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    return (max(0.0, centre - half), min(1.0, centre + half))
+
+
+@dataclass
+class Cell:
+    task: str
+    policy: str
+    successes: int
+    rollouts: int
+    seconds: list[float]
+
+    def row(self) -> dict[str, Any]:
+        low, high = wilson(self.successes, self.rollouts)
+        return {**asdict(self), "rate": self.successes / max(self.rollouts, 1), "ci95": [low, high]}
+
+
+def _actor(policy_name: str, index: Any, encoders: dict[str, Any], bc: Any, image_size: int) -> Any:
+    """The observation -> action function of one policy."""
+    import torch
+
+    from tdex_models.bc import predict
+    from tdex_models.index import embed_frames, embed_tactile
+    from tdex_models.policy import POLICIES, NearestNeighbourPolicy
+    from tdex_sim.rollout import resize_frame
+
+    if policy_name == "BC":
+
+        def act_bc(obs: dict[str, np.ndarray]) -> np.ndarray:
+            frame = resize_frame(obs["frame"], image_size)[None]
+            with torch.no_grad():
+                return predict(bc, frame, obs["tactile"][None])[0]
+
+        return act_bc
+    policy = NearestNeighbourPolicy(index, POLICIES[policy_name])
+    tactile_encoder = encoders["tactile_task" if policy_name == "NN-Task" else "tactile"]
+
+    def act(obs: dict[str, np.ndarray]) -> np.ndarray:
+        query: dict[str, np.ndarray] = {}
+        with torch.no_grad():
+            if "image" in policy.search.weights:
+                query["image"] = embed_frames(encoders["image"], resize_frame(obs["frame"], image_size)[None])[0]
+            if "tactile" in policy.search.weights:
+                query["tactile"] = embed_tactile(tactile_encoder, obs["tactile"][None])[0]
+        if "torque" in policy.search.weights:
+            query["torque"] = obs["torque"]
+        return policy.act(query).action
+
+    act.reset = policy.reset  # type: ignore[attr-defined]
+    return act
+
+
+def _write_video(path: Path, frames: list[np.ndarray], fps: float) -> None:
+    import av
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with av.logging.Capture(), av.open(str(path), "w") as container:  # Capture: no encoder banner per video
+        stream = container.add_stream("libx264", rate=round(fps))
+        stream.height, stream.width = frames[0].shape[:2]
+        stream.pix_fmt = "yuv420p"
+        for frame in frames:
+            for packet in stream.encode(av.VideoFrame.from_ndarray(frame, format="rgb24")):
+                container.mux(packet)
+        for packet in stream.encode():
+            container.mux(packet)
+
+
+def run_bench(config: SimBenchConfig, progress: bool = True) -> dict[str, Any]:
+    """Run every stage under ``config.out``; returns what ``results.json`` holds."""
+    from tdex_data.config import IngestConfig
+    from tdex_data.ingest import ingest
+    from tdex_data.ingest_meta import tool_versions
+    from tdex_models.bc import BcConfig, train_bc
+    from tdex_models.checkpoint import load_encoder
+    from tdex_models.config import TrainConfig
+    from tdex_models.index import build_index
+    from tdex_models.train import train
+    from tdex_sim.demos import simulate_demos
+    from tdex_sim.play import simulate_play
+    from tdex_sim.rollout import POLICY_HZ, rollout
+
+    run = config.resolved()
+    tasks = [t.strip() for t in run.tasks.split(",") if t.strip()]
+    policies = [p.strip() for p in run.policies.split(",") if p.strip()]
+    unknown = [t for t in tasks if t not in TASKS] + [p for p in policies if p not in BENCH_POLICIES]
+    if unknown or not tasks or not policies:
+        raise ConfigError(f"bench sim: unknown tasks or policies {unknown}; tasks: {list(TASKS)}, {BENCH_POLICIES}")
+    out = Path(run.out)
+    if out.exists() and any(out.iterdir()):
+        if not run.overwrite:
+            raise ConfigError(f"bench sim: {out} is not empty; pass --overwrite to replace it")
+        shutil.rmtree(out)
+    started = time.perf_counter()
+    timings: dict[str, float] = {}
+
+    def stage(name: str) -> None:
+        timings[name] = round(time.perf_counter() - started - sum(timings.values()), 1)
+        if progress:
+            print(f"== {name} done ({timings[name]:.0f} s)", flush=True)
+
+    size: dict[str, Any] = {"cameras": 1, "height": run.height, "width": run.width, "workers": run.workers}
+    simulate_play(SimPlayConfig(out=out / "raw" / "play", minutes=run.play_minutes, seed=run.seed, **size), progress)
+    for task in tasks:
+        simulate_demos(SimDemosConfig(task=task, out=out / "raw" / task, n=run.demos, seed=run.seed, **size), progress)
+    stage("simulate")
+    quiet: dict[str, Any] = {"workers": 1, "overwrite": True}
+    ingest(
+        IngestConfig(
+            raw_root=out / "raw" / "play",
+            output_root=out / "datasets" / "play",
+            repo_id="sim/play",
+            kind="play",
+            **quiet,
+        ),
+        progress=False,
+    )
+    for task in tasks:
+        ingest(
+            IngestConfig(
+                raw_root=out / "raw" / task,
+                output_root=out / "datasets" / task,
+                repo_id=f"sim/{task}",
+                kind="demo",
+                **quiet,
+            ),
+            progress=False,
+        )
+    stage("ingest")
+    models = out / "models"
+    play_frames = _frames(out / "datasets" / "play")
+    byol = TrainConfig(
+        datasets=str(out / "datasets" / "play"),
+        out=models / "tactile",
+        epochs=run.tactile_epochs,
+        batch_size=max(2, min(256, play_frames // 2)),
+        seed=run.seed,
+    )
+    train(byol, progress=False)
+    encoders: dict[str, dict[str, Any]] = {}
+    for task in tasks:
+        demo_root = str(out / "datasets" / task)
+        batch = max(2, min(64, _frames(out / "datasets" / task) // 2))
+        train(replace(byol, datasets=demo_root, out=models / f"{task}_tactile_task", batch_size=batch), progress=False)
+        train(
+            replace(
+                byol,
+                datasets=demo_root,
+                out=models / f"{task}_image",
+                encoder="image",
+                epochs=run.image_epochs,
+                batch_size=batch,
+                image_size=run.image_size,
+            ),
+            progress=False,
+        )
+        encoders[task] = {
+            "tactile": load_encoder(models / "tactile" / "best"),
+            "tactile_task": load_encoder(models / f"{task}_tactile_task" / "best"),
+            "image": load_encoder(models / f"{task}_image" / "best"),
+        }
+    stage("train")
+    indices = {}
+    for task in tasks:
+        index = build_index(
+            [out / "datasets" / task], models / "tactile" / "best", models / f"{task}_image" / "best", progress=False
+        )
+        index.save(out / "index" / task)
+        task_index = build_index(
+            [out / "datasets" / task],
+            models / f"{task}_tactile_task" / "best",
+            models / f"{task}_image" / "best",
+            progress=False,
+        )
+        indices[task] = (index, task_index)
+    stage("index")
+    bc_models = {}
+    if "BC" in policies:
+        from tdex_data.camera_frames import camera_frames_of_episodes
+        from tdex_data.dataset_columns import read_columns
+
+        for task in tasks:
+            index = indices[task][0]
+            root = out / "datasets" / task
+            frames = np.concatenate(camera_frames_of_episodes(root, 0, (run.image_size,) * 2))
+            tactile = read_columns(root, ["observation.tactile"])["observation.tactile"]
+            rows = np.flatnonzero(index.has_next)
+            bc_models[task] = train_bc(
+                frames[rows],
+                tactile[rows],
+                index.next_action[rows],
+                encoders[task]["image"],
+                encoders[task]["tactile"],
+                BcConfig(epochs=run.bc_epochs, seed=run.seed),
+            )
+        stage("bc")
+    cells: list[Cell] = []
+    for task in tasks:
+        starts = start_configurations(TASKS[task], run.rollouts, run.seed + START_SEED_OFFSET)
+        for name in policies:
+            index = indices[task][1] if name == "NN-Task" else indices[task][0]
+            act = _actor(name, index, encoders[task], bc_models.get(task), run.image_size)
+            cell = Cell(task, name, 0, len(starts), [])
+            kept: dict[bool, list[np.ndarray]] = {}
+            for i, instance in enumerate(starts):
+                if hasattr(act, "reset"):
+                    act.reset()
+                result = rollout(
+                    TASKS[task],
+                    instance,
+                    act,
+                    seed=run.seed + i,
+                    frame_size=(run.height, run.width),
+                    keep_frames=result_needed(kept),
+                )
+                cell.successes += result.success
+                cell.seconds.append(result.seconds)
+                if result.frames and result.success not in kept:
+                    kept[result.success] = result.frames
+            for success, frames in kept.items():
+                _write_video(
+                    out / "videos" / f"{task}_{name}_{'success' if success else 'failure'}.mp4", frames, POLICY_HZ
+                )
+            cells.append(cell)
+            if progress:
+                print(f"   {task:<10} {name:<11} {cell.successes}/{cell.rollouts}", flush=True)
+    stage("rollouts")
+    play_study = _play_amount_study(run, tasks, encoders, models, byol, cells, progress)
+    if play_study:
+        stage("play amounts")
+    results = {
+        "command": " ".join(["tdex", "bench", "sim", *sys.argv[3:]]) if sys.argv[1:3] == ["bench", "sim"] else "",
+        "config": {k: str(v) if isinstance(v, Path) else v for k, v in asdict(run).items()},
+        "versions": tool_versions(),
+        "seconds": timings,
+        "cells": [c.row() for c in cells],
+        "play_amounts": [c.row() for c in play_study],
+    }
+    (out / "results.json").write_text(json.dumps(results, indent=2) + "\n")
+    (out / "results.md").write_text(results_markdown(results, tasks, policies))
+    (out / "commands.sh").write_text(_commands(run, tasks))
+    return results
+
+
+def _play_amount_study(
+    run: SimBenchConfig,
+    tasks: list[str],
+    encoders: dict[str, dict[str, Any]],
+    models: Path,
+    byol: Any,
+    cells: list[Cell],
+    progress: bool,
+) -> list[Cell]:
+    """T-Dex with tactile encoders trained on the first M minutes of play; writes play_amount.png."""
+    from tdex_models.checkpoint import load_encoder
+    from tdex_models.index import build_index
+    from tdex_models.plots import success_vs_play
+    from tdex_models.train import train
+    from tdex_sim.rollout import rollout
+
+    study: list[Cell] = []
+    for minutes in run.amounts():
+        name = f"tactile_{minutes:g}min"
+        train(replace(byol, out=models / name, minutes=minutes), progress=False)
+        for task in tasks:
+            index = build_index(
+                [run.out / "datasets" / task], models / name / "best", models / f"{task}_image" / "best", progress=False
+            )
+            task_encoders = {**encoders[task], "tactile": load_encoder(models / name / "best")}
+            act = _actor("T-Dex", index, task_encoders, None, run.image_size)
+            cell = Cell(task, f"T-Dex {minutes:g} min", 0, run.rollouts, [])
+            for i, instance in enumerate(start_configurations(TASKS[task], run.rollouts, run.seed + START_SEED_OFFSET)):
+                act.reset()
+                result = rollout(TASKS[task], instance, act, seed=run.seed + i, frame_size=(run.height, run.width))
+                cell.successes += result.success
+                cell.seconds.append(result.seconds)
+            study.append(cell)
+            if progress:
+                print(f"   {task:<10} {cell.policy:<11} {cell.successes}/{cell.rollouts}", flush=True)
+    if study:
+        curves: dict[str, list[tuple[float, float, float, float]]] = {}
+        for cell in [*study, *(c for c in cells if c.policy == "T-Dex")]:
+            minutes = run.play_minutes if cell.policy == "T-Dex" else float(cell.policy.split()[1])
+            row = cell.row()
+            curves.setdefault(cell.task, []).append((minutes, row["rate"], *row["ci95"]))
+        success_vs_play(run.out / "play_amount.png", curves)
+    return study
+
+
+def result_needed(kept: dict[bool, list[np.ndarray]]) -> bool:
+    """Keep a rollout's frames while a cell still lacks its success or its failure video."""
+    return len(kept) < 2
+
+
+def _frames(root: Path) -> int:
+    return int(json.loads((root / "meta" / "info.json").read_text())["total_frames"])
+
+
+def results_markdown(results: dict[str, Any], tasks: list[str], policies: list[str]) -> str:
+    """The success-rate table (tasks x policies, successes / rollouts and the 95 % interval)."""
+    by = {(c["task"], c["policy"]): c for c in results["cells"]}
+    lines = ["| task | " + " | ".join(policies) + " |", "|---|" + "---|" * len(policies)]
+    for task in tasks:
+        cells = []
+        for policy in policies:
+            c = by[(task, policy)]
+            cells.append(f"{c['successes']}/{c['rollouts']} ({100 * c['ci95'][0]:.0f}-{100 * c['ci95'][1]:.0f} %)")
+        lines.append(f"| {task} | " + " | ".join(cells) + " |")
+    if results.get("play_amounts"):
+        lines += ["", "Play amount (T-Dex; the full play set is the T-Dex column above):", ""]
+        lines += ["| task | minutes of play | successes |", "|---|---|---|"]
+        for c in results["play_amounts"]:
+            low, high = c["ci95"]
+            minutes = c["policy"].split()[1]
+            lines.append(
+                f"| {c['task']} | {minutes} | {c['successes']}/{c['rollouts']} ({100 * low:.0f}-{100 * high:.0f} %) |"
+            )
+    config = results["config"]
+    lines += [
+        "",
+        f"{config['rollouts']} rollouts per cell from the same fixed start configurations per task; Wilson 95 % "
+        f"intervals. Play {config['play_minutes']:g} min, {config['demos']} demos per task, tactile BYOL "
+        f"{config['tactile_epochs']} epochs (cnn3), image BYOL {config['image_epochs']} epochs (ResNet-18 at "
+        f"{config['image_size']} px), seed {config['seed']}.",
+        "",
+        "Stage times (s): " + ", ".join(f"{k} {v:g}" for k, v in results["seconds"].items()),
+        "Versions: " + ", ".join(f"{k} {v}" for k, v in results["versions"].items()),
+    ]
+    return "\n".join(lines) + "\n"
+
+
+def _commands(run: SimBenchConfig, tasks: list[str]) -> str:
+    """The CLI commands equivalent to the stages run (documentation of what the bench did)."""
+    o = run.out
+    lines = [f"tdex sim play --out={o}/raw/play --minutes={run.play_minutes:g} --seed={run.seed} --cameras=1"]
+    for t in tasks:
+        lines.append(f"tdex sim demos --task={t} --n={run.demos} --out={o}/raw/{t} --seed={run.seed} --cameras=1")
+    lines.append(f"tdex ingest --raw-root={o}/raw/play --output-root={o}/datasets/play --repo-id=sim/play --kind=play")
+    for t in tasks:
+        lines.append(f"tdex ingest --raw-root={o}/raw/{t} --output-root={o}/datasets/{t} --repo-id=sim/{t} --kind=demo")
+    lines.append(
+        f"tdex train --encoder=tactile --datasets={o}/datasets/play --out={o}/models/tactile "
+        f"--epochs={run.tactile_epochs}"
+    )
+    for t in tasks:
+        lines.append(
+            f"tdex train --encoder=image --datasets={o}/datasets/{t} --out={o}/models/{t}_image "
+            f"--epochs={run.image_epochs} --image-size={run.image_size}"
+        )
+        lines.append(
+            f"tdex index --dataset={o}/datasets/{t} --tactile-encoder={o}/models/tactile/best "
+            f"--image-encoder={o}/models/{t}_image/best --out={o}/index/{t}"
+        )
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,119 @@
+"""Options of `tdex sim`, importable without mujoco."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from tdex_data.errors import ConfigError
+
+RECORDING_MINUTES = 1.0  # play is cut into recordings of at most this length
+
+
+@dataclass
+class SimPlayConfig:
+    """Options of `tdex sim play`."""
+
+    # folder that receives the recordings (demonstration_1, ...)
+    out: Path = field(metadata={"help": "folder to write the recordings into"})
+    # minutes of play in total, cut into recordings of at most 1 minute
+    minutes: float = field(default=2.0, metadata={"help": "minutes of play in total"})
+    # seed of everything random
+    seed: int = field(default=0, metadata={"help": "random seed"})
+    # cameras per recording (0 writes none), and their frame size
+    cameras: int = field(default=2, metadata={"help": "cameras per recording (0-2)"})
+    height: int = field(default=240, metadata={"help": "camera image height (px)"})
+    width: int = field(default=320, metadata={"help": "camera image width (px)"})
+    # processes simulating recordings in parallel (results do not depend on it)
+    workers: int = field(default=1, metadata={"help": "parallel simulation processes"})
+    overwrite: bool = field(default=False, metadata={"help": "replace existing recordings"})
+
+    def validate(self) -> None:
+        if self.minutes <= 0 or not 0 <= self.cameras <= 2 or self.workers < 1:
+            raise ConfigError("sim play: --minutes must be > 0, --cameras 0-2 and --workers >= 1")
+        if self.height < 64 or self.width < 64 or self.height % 2 or self.width % 2:
+            raise ConfigError("sim play: --height and --width must be even and >= 64")
+
+    def recording_seconds(self) -> list[float]:
+        total = self.minutes * 60.0
+        full = int(total // (RECORDING_MINUTES * 60))
+        rest = total - full * RECORDING_MINUTES * 60
+        return [RECORDING_MINUTES * 60.0] * full + ([rest] if rest > 1e-6 else [])
+
+
+@dataclass
+class SimDemosConfig:
+    """Options of `tdex sim demos`."""
+
+    # the task to demonstrate (tdex_sim.tasks.TASKS)
+    task: str = field(metadata={"help": "task name, e.g. joystick"})
+    # folder that receives the recordings (demonstration_1, ...)
+    out: Path = field(metadata={"help": "folder to write the recordings into"})
+    # number of successful demonstrations (the paper: 6 per task)
+    n: int = field(default=6, metadata={"help": "number of demonstrations"})
+    seed: int = field(default=0, metadata={"help": "random seed"})
+    # seen objects, or the changed ones of the generalisation row
+    variant: str = field(default="seen", metadata={"help": "seen | unseen"})
+    cameras: int = field(default=2, metadata={"help": "cameras per recording (0-2)"})
+    height: int = field(default=240, metadata={"help": "camera image height (px)"})
+    width: int = field(default=320, metadata={"help": "camera image width (px)"})
+    workers: int = field(default=1, metadata={"help": "parallel simulation processes"})
+    overwrite: bool = field(default=False, metadata={"help": "replace existing recordings"})
+
+    def validate(self, tasks: dict) -> None:
+        if self.task not in tasks:
+            raise ConfigError(f"sim demos: --task must be one of {', '.join(tasks)}, got {self.task!r}")
+        if self.n < 1 or not 0 <= self.cameras <= 2 or self.workers < 1 or self.variant not in ("seen", "unseen"):
+            raise ConfigError("sim demos: --n >= 1, --cameras 0-2, --workers >= 1, --variant seen|unseen")
+        if self.height < 64 or self.width < 64 or self.height % 2 or self.width % 2:
+            raise ConfigError("sim demos: --height and --width must be even and >= 64")
+
+
+@dataclass
+class SimBenchConfig:
+    """Options of `tdex bench sim`: the whole chain, from simulated play to closed-loop success rates."""
+
+    out: Path = field(default=Path("outputs/bench"), metadata={"help": "folder of every stage's output"})
+    # tasks (tdex_sim.tasks.TASKS) and policies (T-Dex, NN-Image, NN-Tactile, NN-Task, NN-Torque, BC)
+    tasks: str = field(default="joystick,book", metadata={"help": "tasks, comma-separated"})
+    policies: str = field(
+        default="T-Dex,NN-Image,NN-Tactile,NN-Task,NN-Torque,BC", metadata={"help": "policies, comma-separated"}
+    )
+    play_minutes: float = field(default=5.0, metadata={"help": "minutes of simulated play"})
+    # the play-amount study: T-Dex with tactile encoders trained on the first M minutes of play
+    play_amounts: str = field(default="1,2.5", metadata={"help": "play minutes for the play-amount study"})
+    demos: int = field(default=6, metadata={"help": "expert demonstrations per task (the paper: 6)"})
+    rollouts: int = field(default=10, metadata={"help": "rollouts per task and policy, from fixed starts"})
+    tactile_epochs: int = field(default=20, metadata={"help": "BYOL epochs of the tactile encoders"})
+    image_epochs: int = field(default=10, metadata={"help": "BYOL epochs of the image encoder"})
+    image_size: int = field(default=64, metadata={"help": "image encoder input (px; the paper: 224)"})
+    bc_epochs: int = field(default=30, metadata={"help": "epochs of the BC baseline"})
+    height: int = field(default=120, metadata={"help": "camera height (px)"})
+    width: int = field(default=160, metadata={"help": "camera width (px)"})
+    seed: int = field(default=0, metadata={"help": "random seed of every stage"})
+    # --quick: the CI-sized run (1 min of play, 3 demos, 3 rollouts, few epochs)
+    quick: bool = field(default=False, metadata={"help": "a small run that finishes in a few minutes"})
+    workers: int = field(default=2, metadata={"help": "parallel simulation processes"})
+    overwrite: bool = field(default=False, metadata={"help": "replace an existing bench folder"})
+
+    def resolved(self) -> SimBenchConfig:
+        """The configuration that runs: --quick shrinks every budget."""
+        if not self.quick:
+            return self
+        from dataclasses import replace
+
+        return replace(
+            self,
+            play_minutes=1.0,
+            play_amounts="0.5",
+            demos=3,
+            rollouts=3,
+            tactile_epochs=4,
+            image_epochs=2,
+            bc_epochs=10,
+        )
+
+    def amounts(self) -> list[float]:
+        """The play amounts below the full play set (the full set is the main T-Dex row)."""
+        values = sorted({float(v) for v in self.play_amounts.split(",") if v.strip()})
+        return [v for v in values if 0 < v < self.play_minutes]

@@ -1,0 +1,11 @@
+"""The simulated tasks, by name. Each is a `tdex_sim.tasks.base.Task`."""
+
+from __future__ import annotations
+
+from tdex_sim.tasks.base import Task, TaskInstance, start_configurations
+from tdex_sim.tasks.book import BookTask
+from tdex_sim.tasks.joystick import JoystickTask
+
+TASKS: dict[str, Task] = {task.name: task for task in (JoystickTask(), BookTask())}
+
+__all__ = ["TASKS", "Task", "TaskInstance", "start_configurations"]

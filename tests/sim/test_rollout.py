@@ -1,0 +1,93 @@
+"""Closed-loop rollouts and the bench around them."""
+
+from __future__ import annotations
+
+import json
+
+import mujoco
+import numpy as np
+import pytest
+
+from tdex_sim.bench import run_bench, wilson
+from tdex_sim.config import SimBenchConfig
+from tdex_sim.rollout import rollout
+from tdex_sim.scene import build_model, wrist_targets
+from tdex_sim.tasks import TASKS, start_configurations
+
+
+def test_wrist_targets_invert_the_wrist_kinematics():
+    model = build_model()
+    data = mujoco.MjData(model)
+    rng = np.random.default_rng(0)
+    palm = model.body("base_link").id
+    for _ in range(20):
+        q = np.concatenate([rng.uniform(-0.3, 0.3, 3), rng.uniform(-1.2, 1.2, 3)])
+        data.qpos[:6] = q
+        mujoco.mj_kinematics(model, data)
+        w, x, y, z = data.xquat[palm]
+        np.testing.assert_allclose(wrist_targets(data.xpos[palm], [x, y, z, w]), q, atol=1e-9)
+
+
+def _expert_actor(task, instance):
+    """An actor that replays the expert's targets as palm-pose actions: closed loop, no learning."""
+    controller = task.expert(instance, np.random.default_rng(0))
+    model = build_model(task.scene(instance))
+    data = mujoco.MjData(model)
+    clock = {"t": 0.0}
+
+    def act(observation):
+        hand, wrist = controller(clock["t"])
+        data.qpos[:6] = wrist
+        mujoco.mj_kinematics(model, data)
+        w, x, y, z = data.xquat[model.body("base_link").id]
+        clock["t"] += 0.1
+        return np.concatenate([hand, data.xpos[model.body("base_link").id], [x, y, z, w]])
+
+    return act
+
+
+def test_rollouts_are_deterministic_and_succeed_with_good_actions():
+    task = TASKS["joystick"]
+    instance = start_configurations(task, 1, seed=9)[0]
+    first = rollout(task, instance, _expert_actor(task, instance), seed=4, frame_size=(64, 96))
+    again = rollout(task, instance, _expert_actor(task, instance), seed=4, frame_size=(64, 96))
+    assert first.success and first.seconds < task.time_limit_s
+    assert first.seconds == again.seconds
+    np.testing.assert_array_equal(np.array(first.actions), np.array(again.actions))
+    hold = rollout(task, instance, lambda obs: _home_action(), seed=4, frame_size=(64, 96))
+    assert not hold.success and hold.seconds == task.time_limit_s
+
+
+def _home_action():
+    from tdex_sim.scene import MOUNT_POS, MOUNT_QUAT
+    from tdex_sim.tasks.base import HOME_HAND
+
+    w, x, y, z = MOUNT_QUAT
+    return np.concatenate([HOME_HAND, MOUNT_POS, [x, y, z, w]])
+
+
+def test_wilson_interval():
+    assert wilson(0, 10)[0] == 0.0 and wilson(10, 10)[1] == 1.0
+    low, high = wilson(5, 10)
+    assert low == pytest.approx(0.2366, abs=1e-4) and high == pytest.approx(0.7634, abs=1e-4)
+
+
+@pytest.mark.slow
+def test_quick_bench_runs_end_to_end(tmp_path):
+    out = tmp_path / "bench"
+    results = run_bench(SimBenchConfig(out=out, quick=True, workers=1), progress=False)
+    cells = {(c["task"], c["policy"]): c for c in results["cells"]}
+    policies = ("T-Dex", "NN-Image", "NN-Tactile", "NN-Task", "NN-Torque", "BC")
+    assert set(cells) == {(t, p) for t in ("joystick", "book") for p in policies}
+    for cell in cells.values():
+        assert 0 <= cell["successes"] <= cell["rollouts"] == 3
+        assert cell["ci95"][0] <= cell["rate"] <= cell["ci95"][1]
+    assert json.loads((out / "results.json").read_text())["cells"] == results["cells"]
+    table = (out / "results.md").read_text()
+    assert "| joystick |" in table and "Wilson" in table
+    assert (out / "commands.sh").read_text().startswith("tdex sim play")
+    assert list((out / "videos").glob("joystick_*.mp4"))
+    assert [c["policy"] for c in results["play_amounts"]] == ["T-Dex 0.5 min"] * 2  # the play-amount study
+    assert (out / "play_amount.png").stat().st_size > 10_000 and "minutes of play" in table
+    with pytest.raises(Exception, match="--overwrite"):
+        run_bench(SimBenchConfig(out=out, quick=True), progress=False)
