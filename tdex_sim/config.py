@@ -10,14 +10,12 @@ from tdex_data.errors import ConfigError
 RECORDING_MINUTES = 1.0  # play is cut into recordings of at most this length
 
 
-@dataclass
-class SimPlayConfig:
-    """Options of `tdex sim play`."""
+@dataclass(kw_only=True)
+class RecordingOptions:
+    """What every simulated recording set needs: where, which seed, which cameras, how many processes."""
 
     # folder that receives the recordings (demonstration_1, ...)
     out: Path = field(metadata={"help": "folder to write the recordings into"})
-    # minutes of play in total, cut into recordings of at most 1 minute
-    minutes: float = field(default=2.0, metadata={"help": "minutes of play in total"})
     # seed of everything random
     seed: int = field(default=0, metadata={"help": "random seed"})
     # cameras per recording (0 writes none), and their frame size
@@ -28,11 +26,24 @@ class SimPlayConfig:
     workers: int = field(default=1, metadata={"help": "parallel simulation processes"})
     overwrite: bool = field(default=False, metadata={"help": "replace existing recordings"})
 
-    def validate(self) -> None:
-        if self.minutes <= 0 or not 0 <= self.cameras <= 2 or self.workers < 1:
-            raise ConfigError("sim play: --minutes must be > 0, --cameras 0-2 and --workers >= 1")
+    def check_recording(self, what: str) -> None:
+        if not 0 <= self.cameras <= 2 or self.workers < 1:
+            raise ConfigError(f"{what}: --cameras must be 0-2 and --workers >= 1")
         if self.height < 64 or self.width < 64 or self.height % 2 or self.width % 2:
-            raise ConfigError("sim play: --height and --width must be even and >= 64")
+            raise ConfigError(f"{what}: --height and --width must be even and >= 64")
+
+
+@dataclass(kw_only=True)
+class SimPlayConfig(RecordingOptions):
+    """Options of `tdex sim play`."""
+
+    # minutes of play in total, cut into recordings of at most 1 minute
+    minutes: float = field(default=2.0, metadata={"help": "minutes of play in total"})
+
+    def validate(self) -> None:
+        if self.minutes <= 0:
+            raise ConfigError("sim play: --minutes must be > 0")
+        self.check_recording("sim play")
 
     def recording_seconds(self) -> list[float]:
         total = self.minutes * 60.0
@@ -41,32 +52,23 @@ class SimPlayConfig:
         return [RECORDING_MINUTES * 60.0] * full + ([rest] if rest > 1e-6 else [])
 
 
-@dataclass
-class SimDemosConfig:
+@dataclass(kw_only=True)
+class SimDemosConfig(RecordingOptions):
     """Options of `tdex sim demos`."""
 
     # the task to demonstrate (tdex_sim.tasks.TASKS)
     task: str = field(metadata={"help": "task name, e.g. joystick"})
-    # folder that receives the recordings (demonstration_1, ...)
-    out: Path = field(metadata={"help": "folder to write the recordings into"})
     # number of successful demonstrations (the paper: 6 per task)
     n: int = field(default=6, metadata={"help": "number of demonstrations"})
-    seed: int = field(default=0, metadata={"help": "random seed"})
     # seen objects, or the changed ones of the generalisation row
     variant: str = field(default="seen", metadata={"help": "seen | unseen"})
-    cameras: int = field(default=2, metadata={"help": "cameras per recording (0-2)"})
-    height: int = field(default=240, metadata={"help": "camera image height (px)"})
-    width: int = field(default=320, metadata={"help": "camera image width (px)"})
-    workers: int = field(default=1, metadata={"help": "parallel simulation processes"})
-    overwrite: bool = field(default=False, metadata={"help": "replace existing recordings"})
 
     def validate(self, tasks: dict) -> None:
         if self.task not in tasks:
             raise ConfigError(f"sim demos: --task must be one of {', '.join(tasks)}, got {self.task!r}")
-        if self.n < 1 or not 0 <= self.cameras <= 2 or self.workers < 1 or self.variant not in ("seen", "unseen"):
-            raise ConfigError("sim demos: --n >= 1, --cameras 0-2, --workers >= 1, --variant seen|unseen")
-        if self.height < 64 or self.width < 64 or self.height % 2 or self.width % 2:
-            raise ConfigError("sim demos: --height and --width must be even and >= 64")
+        if self.n < 1 or self.variant not in ("seen", "unseen"):
+            raise ConfigError("sim demos: --n must be >= 1 and --variant seen or unseen")
+        self.check_recording("sim demos")
 
 
 @dataclass

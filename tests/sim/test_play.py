@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+
 import h5py
 import numpy as np
 import pytest
@@ -76,3 +78,19 @@ def test_bad_options_are_one_clear_error(tmp_path):
         simulate_play(SimPlayConfig(out=tmp_path, minutes=0), progress=False)
     with pytest.raises(ConfigError, match="even"):
         simulate_play(SimPlayConfig(out=tmp_path, height=65), progress=False)
+
+
+def test_the_sim_commands(tmp_path, capsys):
+    from pipelines.cli import main
+
+    assert main(["sim", "play", f"--out={tmp_path / 'play'}", "--minutes=0.02", "--cameras=0"]) == 0
+    assert (tmp_path / "play" / "demonstration_1" / TACTILE_STREAM.file).is_file()
+    assert main(["sim", "demos", "--task=joystick", "--n=1", f"--out={tmp_path / 'demos'}", "--cameras=0"]) == 0
+    sidecar = json.loads((tmp_path / "demos" / "demonstration_1" / "tdex_sim.json").read_text())
+    assert sidecar["task"] == "joystick" and sidecar["success"] is True and "stiffness" in sidecar["hidden"]
+    capsys.readouterr()
+    assert main(["sim", "demos", "--task=nope", f"--out={tmp_path / 'x'}"]) == 1
+    error = capsys.readouterr().err
+    assert error.count("\n") == 1 and "--task must be one of joystick, book" in error
+    assert main(["sim", "play", f"--out={tmp_path / 'play'}", "--minutes=0.02", "--cameras=0"]) == 1  # no overwrite
+    assert "--overwrite" in capsys.readouterr().err
