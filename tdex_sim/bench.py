@@ -28,6 +28,7 @@ from tdex_sim.tasks import TASKS, start_configurations
 
 START_SEED_OFFSET = 1000  # the rollouts' start configurations never coincide with a demonstration's
 BENCH_POLICIES = ("T-Dex", "NN-Image", "NN-Tactile", "NN-Task", "NN-Torque", "BC")
+UNSEEN_POLICIES = ("T-Dex", "NN-Image")  # the generalisation row: touch + vision against vision alone
 
 
 def wilson(successes: int, n: int, z: float = 1.96) -> tuple[float, float]:
@@ -262,6 +263,22 @@ def run_bench(config: SimBenchConfig, progress: bool = True) -> dict[str, Any]:
             if progress:
                 print(f"   {task:<10} {name:<11} {cell.successes}/{cell.rollouts}", flush=True)
     stage("rollouts")
+    unseen: list[Cell] = []
+    for task in tasks:
+        starts = start_configurations(TASKS[task], run.rollouts, run.seed + START_SEED_OFFSET, "unseen")
+        for name in (p for p in UNSEEN_POLICIES if p in policies):
+            act = _actor(name, indices[task][0], encoders[task], None, run.image_size)
+            cell = Cell(task, f"{name} unseen", 0, len(starts), [])
+            for i, instance in enumerate(starts):
+                act.reset()
+                result = rollout(TASKS[task], instance, act, seed=run.seed + i, frame_size=(run.height, run.width))
+                cell.successes += result.success
+                cell.seconds.append(result.seconds)
+            unseen.append(cell)
+            if progress:
+                print(f"   {task:<10} {cell.policy:<11} {cell.successes}/{cell.rollouts}", flush=True)
+    if unseen:
+        stage("unseen objects")
     play_study = _play_amount_study(run, tasks, encoders, models, byol, cells, progress)
     if play_study:
         stage("play amounts")
@@ -271,6 +288,7 @@ def run_bench(config: SimBenchConfig, progress: bool = True) -> dict[str, Any]:
         "versions": tool_versions(),
         "seconds": timings,
         "cells": [c.row() for c in cells],
+        "unseen": [c.row() for c in unseen],
         "play_amounts": [c.row() for c in play_study],
     }
     (out / "results.json").write_text(json.dumps(results, indent=2) + "\n")
@@ -343,6 +361,13 @@ def results_markdown(results: dict[str, Any], tasks: list[str], policies: list[s
             c = by[(task, policy)]
             cells.append(f"{c['successes']}/{c['rollouts']} ({100 * c['ci95'][0]:.0f}-{100 * c['ci95'][1]:.0f} %)")
         lines.append(f"| {task} | " + " | ".join(cells) + " |")
+    if results.get("unseen"):
+        lines += ["", "Unseen objects (changed size; the same start positions and hidden parameters):", ""]
+        lines += ["| task | policy | successes |", "|---|---|---|"]
+        for c in results["unseen"]:
+            low, high = c["ci95"]
+            share = f"{c['successes']}/{c['rollouts']} ({100 * low:.0f}-{100 * high:.0f} %)"
+            lines.append(f"| {c['task']} | {c['policy'].removesuffix(' unseen')} | {share} |")
     if results.get("play_amounts"):
         lines += ["", "Play amount (T-Dex; the full play set is the T-Dex column above):", ""]
         lines += ["| task | minutes of play | successes |", "|---|---|---|"]

@@ -88,6 +88,8 @@ def test_quick_bench_runs_end_to_end(tmp_path):
     assert (out / "commands.sh").read_text().startswith("tdex sim play")
     assert list((out / "videos").glob("joystick_*.mp4"))
     assert [c["policy"] for c in results["play_amounts"]] == ["T-Dex 0.5 min"] * 2  # the play-amount study
+    assert [c["policy"] for c in results["unseen"]] == ["T-Dex unseen", "NN-Image unseen"] * 2  # generalisation
+    assert "Unseen objects" in table
     assert (out / "play_amount.png").stat().st_size > 10_000 and "minutes of play" in table
     with pytest.raises(Exception, match="--overwrite"):
         run_bench(SimBenchConfig(out=out, quick=True), progress=False)
