@@ -116,7 +116,6 @@ def run_bench(config: SimBenchConfig, progress: bool = True) -> dict[str, Any]:
     from tdex_models.train import train
     from tdex_sim.demos import simulate_demos
     from tdex_sim.play import simulate_play
-    from tdex_sim.rollout import POLICY_HZ, rollout
 
     run = config.resolved()
     tasks = [t.strip() for t in run.tasks.split(",") if t.strip()]
@@ -238,45 +237,14 @@ def run_bench(config: SimBenchConfig, progress: bool = True) -> dict[str, Any]:
         for name in policies:
             index = indices[task][1] if name == "NN-Task" else indices[task][0]
             act = _actor(name, index, encoders[task], bc_models.get(task), run.image_size)
-            cell = Cell(task, name, 0, len(starts), [])
-            kept: dict[bool, list[np.ndarray]] = {}
-            for i, instance in enumerate(starts):
-                if hasattr(act, "reset"):
-                    act.reset()
-                result = rollout(
-                    TASKS[task],
-                    instance,
-                    act,
-                    seed=run.seed + i,
-                    frame_size=(run.height, run.width),
-                    keep_frames=result_needed(kept),
-                )
-                cell.successes += result.success
-                cell.seconds.append(result.seconds)
-                if result.frames and result.success not in kept:
-                    kept[result.success] = result.frames
-            for success, frames in kept.items():
-                _write_video(
-                    out / "videos" / f"{task}_{name}_{'success' if success else 'failure'}.mp4", frames, POLICY_HZ
-                )
-            cells.append(cell)
-            if progress:
-                print(f"   {task:<10} {name:<11} {cell.successes}/{cell.rollouts}", flush=True)
+            cells.append(_run_cell(run, task, name, act, starts, progress, videos=out / "videos"))
     stage("rollouts")
     unseen: list[Cell] = []
     for task in tasks:
         starts = start_configurations(TASKS[task], run.rollouts, run.seed + START_SEED_OFFSET, "unseen")
         for name in (p for p in UNSEEN_POLICIES if p in policies):
             act = _actor(name, indices[task][0], encoders[task], None, run.image_size)
-            cell = Cell(task, f"{name} unseen", 0, len(starts), [])
-            for i, instance in enumerate(starts):
-                act.reset()
-                result = rollout(TASKS[task], instance, act, seed=run.seed + i, frame_size=(run.height, run.width))
-                cell.successes += result.success
-                cell.seconds.append(result.seconds)
-            unseen.append(cell)
-            if progress:
-                print(f"   {task:<10} {cell.policy:<11} {cell.successes}/{cell.rollouts}", flush=True)
+            unseen.append(_run_cell(run, task, f"{name} unseen", act, starts, progress))
     if unseen:
         stage("unseen objects")
     play_study = _play_amount_study(run, tasks, encoders, models, byol, cells, progress)
@@ -311,7 +279,6 @@ def _play_amount_study(
     from tdex_models.index import build_index
     from tdex_models.plots import success_vs_play
     from tdex_models.train import train
-    from tdex_sim.rollout import rollout
 
     study: list[Cell] = []
     for minutes in run.amounts():
@@ -323,15 +290,8 @@ def _play_amount_study(
             )
             task_encoders = {**encoders[task], "tactile": load_encoder(models / name / "best")}
             act = _actor("T-Dex", index, task_encoders, None, run.image_size)
-            cell = Cell(task, f"T-Dex {minutes:g} min", 0, run.rollouts, [])
-            for i, instance in enumerate(start_configurations(TASKS[task], run.rollouts, run.seed + START_SEED_OFFSET)):
-                act.reset()
-                result = rollout(TASKS[task], instance, act, seed=run.seed + i, frame_size=(run.height, run.width))
-                cell.successes += result.success
-                cell.seconds.append(result.seconds)
-            study.append(cell)
-            if progress:
-                print(f"   {task:<10} {cell.policy:<11} {cell.successes}/{cell.rollouts}", flush=True)
+            starts = start_configurations(TASKS[task], run.rollouts, run.seed + START_SEED_OFFSET)
+            study.append(_run_cell(run, task, f"T-Dex {minutes:g} min", act, starts, progress))
     if study:
         curves: dict[str, list[tuple[float, float, float, float]]] = {}
         for cell in [*study, *(c for c in cells if c.policy == "T-Dex")]:
@@ -342,13 +302,47 @@ def _play_amount_study(
     return study
 
 
-def result_needed(kept: dict[bool, list[np.ndarray]]) -> bool:
-    """Keep a rollout's frames while a cell still lacks its success or its failure video."""
-    return len(kept) < 2
+def _run_cell(
+    run: SimBenchConfig,
+    task: str,
+    policy: str,
+    act: Any,
+    starts: list[Any],
+    progress: bool,
+    videos: Path | None = None,
+) -> Cell:
+    """Roll ``act`` out from every start; with ``videos``, keep one success and one failure as mp4."""
+    from tdex_sim.rollout import POLICY_HZ, rollout
+
+    cell = Cell(task, policy, 0, len(starts), [])
+    kept: dict[bool, list[np.ndarray]] = {}
+    for i, instance in enumerate(starts):
+        if hasattr(act, "reset"):
+            act.reset()
+        keep = videos is not None and len(kept) < 2  # frames only while a video is still missing
+        result = rollout(
+            TASKS[task], instance, act, seed=run.seed + i, frame_size=(run.height, run.width), keep_frames=keep
+        )
+        cell.successes += result.success
+        cell.seconds.append(result.seconds)
+        if result.frames and result.success not in kept:
+            kept[result.success] = result.frames
+    for success, frames in kept.items():
+        assert videos is not None
+        _write_video(videos / f"{task}_{policy}_{'success' if success else 'failure'}.mp4", frames, POLICY_HZ)
+    if progress:
+        print(f"   {task:<10} {policy:<11} {cell.successes}/{cell.rollouts}", flush=True)
+    return cell
 
 
 def _frames(root: Path) -> int:
     return int(json.loads((root / "meta" / "info.json").read_text())["total_frames"])
+
+
+def _share(cell: dict[str, Any]) -> str:
+    """``successes/rollouts (low-high %)`` of a cell row."""
+    low, high = cell["ci95"]
+    return f"{cell['successes']}/{cell['rollouts']} ({100 * low:.0f}-{100 * high:.0f} %)"
 
 
 def results_markdown(results: dict[str, Any], tasks: list[str], policies: list[str]) -> str:
@@ -358,25 +352,18 @@ def results_markdown(results: dict[str, Any], tasks: list[str], policies: list[s
     for task in tasks:
         cells = []
         for policy in policies:
-            c = by[(task, policy)]
-            cells.append(f"{c['successes']}/{c['rollouts']} ({100 * c['ci95'][0]:.0f}-{100 * c['ci95'][1]:.0f} %)")
+            cells.append(_share(by[(task, policy)]))
         lines.append(f"| {task} | " + " | ".join(cells) + " |")
     if results.get("unseen"):
         lines += ["", "Unseen objects (changed size; the same start positions and hidden parameters):", ""]
         lines += ["| task | policy | successes |", "|---|---|---|"]
         for c in results["unseen"]:
-            low, high = c["ci95"]
-            share = f"{c['successes']}/{c['rollouts']} ({100 * low:.0f}-{100 * high:.0f} %)"
-            lines.append(f"| {c['task']} | {c['policy'].removesuffix(' unseen')} | {share} |")
+            lines.append(f"| {c['task']} | {c['policy'].removesuffix(' unseen')} | {_share(c)} |")
     if results.get("play_amounts"):
         lines += ["", "Play amount (T-Dex; the full play set is the T-Dex column above):", ""]
         lines += ["| task | minutes of play | successes |", "|---|---|---|"]
         for c in results["play_amounts"]:
-            low, high = c["ci95"]
-            minutes = c["policy"].split()[1]
-            lines.append(
-                f"| {c['task']} | {minutes} | {c['successes']}/{c['rollouts']} ({100 * low:.0f}-{100 * high:.0f} %) |"
-            )
+            lines.append(f"| {c['task']} | {c['policy'].split()[1]} | {_share(c)} |")
     config = results["config"]
     lines += [
         "",
