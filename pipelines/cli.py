@@ -12,7 +12,7 @@
     tdex publish  DATASET_ROOT --repo-id=USER/NAME [--private] [--tags=...] [--revision=BRANCH] [--dry-run]
     tdex publish-model CKPT --repo-id=USER/NAME [--private] [--tags=...] [--revision=BRANCH] [--dry-run]
     tdex sim      play --out=DIR [--minutes=2] [--seed=0] [--cameras=2]
-    tdex sim      demos --task=joystick --n=6 --out=DIR [--seed=0]
+    tdex sim      demos --task=joystick|cup|book|bottle_cap --n=6 --out=DIR [--seed=0]
     tdex bench    sim [--quick] [--out=outputs/bench] [--tasks=...] [--policies=...]
     tdex demo
 

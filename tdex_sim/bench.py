@@ -5,8 +5,11 @@ Stages, each the library call behind a CLI stage (the equivalent commands are wr
 2 cm demos, `tdex ingest`), BYOL tactile on play and image on the demos plus a tactile encoder
 on the demos only for NN-Task (`tdex train`), one index per task (`tdex index`), then rollouts:
 every policy from the same fixed start configurations of every task, with a Wilson 95 %
-interval per cell. Writes ``results.md`` / ``results.json`` (table, configuration, seeds,
-versions) and one video of a success and of a failure per cell under ``videos/``.
+interval per cell, on the seen and on the unseen objects; T-Dex with each tactile ablation
+(``--representations``) and with encoders trained on less play (``--play-amounts``). Writes
+``results.md`` / ``results.json`` (tables, configuration, seeds, versions), one video of a
+success and of a failure per cell under ``videos/``, and the first T-Dex rollout of each task
+with its retrieved neighbours as a Rerun recording under ``rollouts/``.
 """
 
 from __future__ import annotations
@@ -23,12 +26,13 @@ from typing import Any
 import numpy as np
 
 from tdex_data.errors import ConfigError
+from tdex_models.config import ENCODERS, FIXED_FEATURES
 from tdex_sim.config import SimBenchConfig, SimDemosConfig, SimPlayConfig
 from tdex_sim.tasks import TASKS, start_configurations
 
 START_SEED_OFFSET = 1000  # the rollouts' start configurations never coincide with a demonstration's
 BENCH_POLICIES = ("T-Dex", "NN-Image", "NN-Tactile", "NN-Task", "NN-Torque", "BC")
-UNSEEN_POLICIES = ("T-Dex", "NN-Image")  # the generalisation row: touch + vision against vision alone
+RECORDED_POLICY = "T-Dex"  # whose first rollout per task is also written as a Rerun recording
 
 
 def wilson(successes: int, n: int, z: float = 1.96) -> tuple[float, float]:
@@ -83,9 +87,11 @@ def _actor(policy_name: str, index: Any, encoders: dict[str, Any], bc: Any, imag
                 query["tactile"] = embed_tactile(tactile_encoder, obs["tactile"][None])[0]
         if "torque" in policy.search.weights:
             query["torque"] = obs["torque"]
-        return policy.act(query).action
+        act.decision = policy.act(query)  # type: ignore[attr-defined]  # kept for the rollout recording
+        return act.decision.action  # type: ignore[attr-defined]
 
     act.reset = policy.reset  # type: ignore[attr-defined]
+    act.index = index  # type: ignore[attr-defined]
     return act
 
 
@@ -123,6 +129,10 @@ def run_bench(config: SimBenchConfig, progress: bool = True) -> dict[str, Any]:
     unknown = [t for t in tasks if t not in TASKS] + [p for p in policies if p not in BENCH_POLICIES]
     if unknown or not tasks or not policies:
         raise ConfigError(f"bench sim: unknown tasks or policies {unknown}; tasks: {list(TASKS)}, {BENCH_POLICIES}")
+    wrong = [r for r in run.representation_list() if r not in ENCODERS + FIXED_FEATURES or r == "cnn3"]
+    if wrong:
+        choices = ", ".join(r for r in ENCODERS + FIXED_FEATURES if r != "cnn3")
+        raise ConfigError(f"bench sim: unknown --representations {wrong}; choose from {choices} or none")
     out = Path(run.out)
     if out.exists() and any(out.iterdir()):
         if not run.overwrite:
@@ -231,22 +241,27 @@ def run_bench(config: SimBenchConfig, progress: bool = True) -> dict[str, Any]:
                 BcConfig(epochs=run.bc_epochs, seed=run.seed),
             )
         stage("bc")
+
+    def actor(name: str, task: str) -> Any:
+        index = indices[task][1] if name == "NN-Task" else indices[task][0]
+        return _actor(name, index, encoders[task], bc_models.get(task), run.image_size)
+
     cells: list[Cell] = []
     for task in tasks:
         starts = start_configurations(TASKS[task], run.rollouts, run.seed + START_SEED_OFFSET)
         for name in policies:
-            index = indices[task][1] if name == "NN-Task" else indices[task][0]
-            act = _actor(name, index, encoders[task], bc_models.get(task), run.image_size)
-            cells.append(_run_cell(run, task, name, act, starts, progress, videos=out / "videos"))
+            rrd = out / "rollouts" / f"{task}_{name}.rrd" if name == RECORDED_POLICY else None
+            cells.append(_run_cell(run, task, name, actor(name, task), starts, progress, out / "videos", rrd))
     stage("rollouts")
     unseen: list[Cell] = []
     for task in tasks:
         starts = start_configurations(TASKS[task], run.rollouts, run.seed + START_SEED_OFFSET, "unseen")
-        for name in (p for p in UNSEEN_POLICIES if p in policies):
-            act = _actor(name, indices[task][0], encoders[task], None, run.image_size)
-            unseen.append(_run_cell(run, task, f"{name} unseen", act, starts, progress))
-    if unseen:
-        stage("unseen objects")
+        for name in policies:
+            unseen.append(_run_cell(run, task, f"{name} unseen", actor(name, task), starts, progress))
+    stage("unseen objects")
+    ablations = _representation_study(run, tasks, encoders, models, byol, progress)
+    if ablations:
+        stage("representations")
     play_study = _play_amount_study(run, tasks, encoders, models, byol, cells, progress)
     if play_study:
         stage("play amounts")
@@ -257,12 +272,41 @@ def run_bench(config: SimBenchConfig, progress: bool = True) -> dict[str, Any]:
         "seconds": timings,
         "cells": [c.row() for c in cells],
         "unseen": [c.row() for c in unseen],
+        "representations": [c.row() for c in ablations],
         "play_amounts": [c.row() for c in play_study],
     }
     (out / "results.json").write_text(json.dumps(results, indent=2) + "\n")
     (out / "results.md").write_text(results_markdown(results, tasks, policies))
     (out / "commands.sh").write_text(_commands(run, tasks))
     return results
+
+
+def _representation_study(
+    run: SimBenchConfig,
+    tasks: list[str],
+    encoders: dict[str, dict[str, Any]],
+    models: Path,
+    byol: Any,
+    progress: bool,
+) -> list[Cell]:
+    """T-Dex with each tactile ablation of the model issue in place of the BYOL encoder (same play data)."""
+    from tdex_models.checkpoint import load_encoder
+    from tdex_models.index import build_index
+    from tdex_models.train import train
+
+    study: list[Cell] = []
+    for representation in run.representation_list():
+        name = f"tactile_{representation}"
+        train(replace(byol, out=models / name, architecture=representation), progress=False)
+        for task in tasks:
+            index = build_index(
+                [run.out / "datasets" / task], models / name / "best", models / f"{task}_image" / "best", progress=False
+            )
+            task_encoders = {**encoders[task], "tactile": load_encoder(models / name / "best")}
+            act = _actor("T-Dex", index, task_encoders, None, run.image_size)
+            starts = start_configurations(TASKS[task], run.rollouts, run.seed + START_SEED_OFFSET)
+            study.append(_run_cell(run, task, f"T-Dex {representation}", act, starts, progress))
+    return study
 
 
 def _play_amount_study(
@@ -310,8 +354,10 @@ def _run_cell(
     starts: list[Any],
     progress: bool,
     videos: Path | None = None,
+    rrd: Path | None = None,
 ) -> Cell:
-    """Roll ``act`` out from every start; with ``videos``, keep one success and one failure as mp4."""
+    """Roll ``act`` out from every start; with ``videos``, keep one success and one failure as mp4;
+    with ``rrd``, write the first rollout with its retrieved neighbours as a Rerun recording."""
     from tdex_sim.rollout import POLICY_HZ, rollout
 
     cell = Cell(task, policy, 0, len(starts), [])
@@ -319,13 +365,22 @@ def _run_cell(
     for i, instance in enumerate(starts):
         if hasattr(act, "reset"):
             act.reset()
-        keep = videos is not None and len(kept) < 2  # frames only while a video is still missing
+        recorder = _DecisionRecorder(act) if rrd is not None and i == 0 else None
+        keep = recorder is not None or (videos is not None and len(kept) < 2)  # frames only while needed
         result = rollout(
-            TASKS[task], instance, act, seed=run.seed + i, frame_size=(run.height, run.width), keep_frames=keep
+            TASKS[task],
+            instance,
+            recorder or act,
+            seed=run.seed + i,
+            frame_size=(run.height, run.width),
+            keep_frames=keep,
         )
         cell.successes += result.success
         cell.seconds.append(result.seconds)
-        if result.frames and result.success not in kept:
+        if recorder is not None and rrd is not None:
+            outcome = "success" if result.success else "failure"
+            recorder.save(rrd, f"{task} {policy} rollout 0 ({outcome})", policy, result)
+        if videos is not None and result.frames and result.success not in kept:
             kept[result.success] = result.frames
     for success, frames in kept.items():
         assert videos is not None
@@ -333,6 +388,39 @@ def _run_cell(
     if progress:
         print(f"   {task:<10} {policy:<11} {cell.successes}/{cell.rollouts}", flush=True)
     return cell
+
+
+class _DecisionRecorder:
+    """Wraps a nearest-neighbour actor: keeps every observed tactile reading and decision."""
+
+    def __init__(self, act: Any):
+        self.act = act
+        self.tactile: list[np.ndarray] = []
+        self.decisions: list[Any] = []  # tdex_models.policy.Decision, one per step
+
+    def __call__(self, observation: dict[str, np.ndarray]) -> np.ndarray:
+        action = self.act(observation)
+        self.tactile.append(observation["tactile"])
+        self.decisions.append(self.act.decision)
+        return np.asarray(action)
+
+    def save(self, path: Path, name: str, policy: str, result: Any) -> None:
+        """Write the rollout (``result`` holds its frames) to ``path`` as a Rerun recording."""
+        from functools import partial
+
+        from tdex_sim.rollout import POLICY_HZ
+        from tdex_viz.rollout import log_rollout, save_rollout
+
+        log = partial(
+            log_rollout,
+            index=self.act.index,
+            policy=policy,
+            frames=result.frames,
+            tactile=self.tactile,
+            decisions=self.decisions,
+            hz=POLICY_HZ,
+        )
+        save_rollout(path, name, policy, self.decisions[0].neighbours.rows.shape[1], log)
 
 
 def _frames(root: Path) -> int:
@@ -345,20 +433,28 @@ def _share(cell: dict[str, Any]) -> str:
     return f"{cell['successes']}/{cell['rollouts']} ({100 * low:.0f}-{100 * high:.0f} %)"
 
 
-def results_markdown(results: dict[str, Any], tasks: list[str], policies: list[str]) -> str:
-    """The success-rate table (tasks x policies, successes / rollouts and the 95 % interval)."""
-    by = {(c["task"], c["policy"]): c for c in results["cells"]}
-    lines = ["| task | " + " | ".join(policies) + " |", "|---|" + "---|" * len(policies)]
+def _table(cells: list[dict[str, Any]], tasks: list[str], columns: list[str], suffix: str = "") -> list[str]:
+    """A tasks x columns markdown table of the cells whose policy is ``column + suffix``."""
+    by = {(c["task"], c["policy"]): c for c in cells}
+    lines = ["| task | " + " | ".join(columns) + " |", "|---|" + "---|" * len(columns)]
     for task in tasks:
-        cells = []
-        for policy in policies:
-            cells.append(_share(by[(task, policy)]))
-        lines.append(f"| {task} | " + " | ".join(cells) + " |")
+        row = [_share(by[(task, column + suffix)]) if (task, column + suffix) in by else "-" for column in columns]
+        lines.append(f"| {task} | " + " | ".join(row) + " |")
+    return lines
+
+
+def results_markdown(results: dict[str, Any], tasks: list[str], policies: list[str]) -> str:
+    """The success-rate tables (tasks x policies, successes / rollouts and the 95 % interval)."""
+    lines = _table(results["cells"], tasks, policies)
     if results.get("unseen"):
         lines += ["", "Unseen objects (changed size; the same start positions and hidden parameters):", ""]
-        lines += ["| task | policy | successes |", "|---|---|---|"]
-        for c in results["unseen"]:
-            lines.append(f"| {c['task']} | {c['policy'].removesuffix(' unseen')} | {_share(c)} |")
+        lines += _table(results["unseen"], tasks, policies, " unseen")
+    if results.get("representations"):
+        names = list(dict.fromkeys(c["policy"].removeprefix("T-Dex ") for c in results["representations"]))
+        lines += ["", "Tactile representation (T-Dex; cnn3 is BYOL, the T-Dex column above):", ""]
+        rows = [{**c, "policy": "cnn3"} for c in results["cells"] if c["policy"] == "T-Dex"]
+        rows += [{**c, "policy": c["policy"].removeprefix("T-Dex ")} for c in results["representations"]]
+        lines += _table(rows, tasks, ["cnn3", *names])
     if results.get("play_amounts"):
         lines += ["", "Play amount (T-Dex; the full play set is the T-Dex column above):", ""]
         lines += ["| task | minutes of play | successes |", "|---|---|---|"]
@@ -391,6 +487,11 @@ def _commands(run: SimBenchConfig, tasks: list[str]) -> str:
         f"tdex train --encoder=tactile --datasets={o}/datasets/play --out={o}/models/tactile "
         f"--epochs={run.tactile_epochs}"
     )
+    for representation in run.representation_list():
+        lines.append(
+            f"tdex train --encoder=tactile --architecture={representation} --datasets={o}/datasets/play "
+            f"--out={o}/models/tactile_{representation} --epochs={run.tactile_epochs}"
+        )
     for t in tasks:
         lines.append(
             f"tdex train --encoder=image --datasets={o}/datasets/{t} --out={o}/models/{t}_image "

@@ -8,6 +8,8 @@ from pathlib import Path
 from tdex_data.errors import ConfigError
 
 RECORDING_MINUTES = 1.0  # play is cut into recordings of at most this length
+DEFAULT_TASKS = "joystick,cup,book,bottle_cap"
+QUICK_TASKS = "joystick,bottle_cap"  # --quick with the default tasks: two of them, to stay within 5 minutes
 
 
 @dataclass(kw_only=True)
@@ -77,13 +79,17 @@ class SimBenchConfig:
 
     out: Path = field(default=Path("outputs/bench"), metadata={"help": "folder of every stage's output"})
     # tasks (tdex_sim.tasks.TASKS) and policies (T-Dex, NN-Image, NN-Tactile, NN-Task, NN-Torque, BC)
-    tasks: str = field(default="joystick,book", metadata={"help": "tasks, comma-separated"})
+    tasks: str = field(default=DEFAULT_TASKS, metadata={"help": "tasks, comma-separated"})
     policies: str = field(
         default="T-Dex,NN-Image,NN-Tactile,NN-Task,NN-Torque,BC", metadata={"help": "policies, comma-separated"}
     )
     play_minutes: float = field(default=5.0, metadata={"help": "minutes of simulated play"})
     # the play-amount study: T-Dex with tactile encoders trained on the first M minutes of play
     play_amounts: str = field(default="1,2.5", metadata={"help": "play minutes for the play-amount study"})
+    # the representation study: T-Dex with a tactile ablation (tdex train --architecture) in place of BYOL cnn3
+    representations: str = field(
+        default="pca,sum", metadata={"help": "tactile ablations for T-Dex (pca, sum, alexnet, raw, ...); none: skip"}
+    )
     demos: int = field(default=6, metadata={"help": "expert demonstrations per task (the paper: 6)"})
     rollouts: int = field(default=10, metadata={"help": "rollouts per task and policy, from fixed starts"})
     tactile_epochs: int = field(default=20, metadata={"help": "BYOL epochs of the tactile encoders"})
@@ -93,7 +99,7 @@ class SimBenchConfig:
     height: int = field(default=120, metadata={"help": "camera height (px)"})
     width: int = field(default=160, metadata={"help": "camera width (px)"})
     seed: int = field(default=0, metadata={"help": "random seed of every stage"})
-    # --quick: the CI-sized run (1 min of play, 3 demos, 3 rollouts, few epochs)
+    # --quick: the CI-sized run (two tasks, 1 min of play, 3 demos, 3 rollouts, few epochs)
     quick: bool = field(default=False, metadata={"help": "a small run that finishes in a few minutes"})
     workers: int = field(default=2, metadata={"help": "parallel simulation processes"})
     overwrite: bool = field(default=False, metadata={"help": "replace an existing bench folder"})
@@ -106,14 +112,20 @@ class SimBenchConfig:
 
         return replace(
             self,
+            tasks=QUICK_TASKS if self.tasks == DEFAULT_TASKS else self.tasks,
             play_minutes=1.0,
             play_amounts="0.5",
+            representations="sum",
             demos=3,
             rollouts=3,
             tactile_epochs=4,
             image_epochs=2,
             bc_epochs=10,
         )
+
+    def representation_list(self) -> list[str]:
+        """The tactile ablations of the representation study (``none``: none)."""
+        return [r.strip() for r in self.representations.split(",") if r.strip() and r.strip() != "none"]
 
     def amounts(self) -> list[float]:
         """The play amounts below the full play set (the full set is the main T-Dex row)."""

@@ -22,6 +22,7 @@ from tdex_data.contract import SOURCE_TIME, TACTILE
 from tdex_data.dataset_columns import read_columns
 from tdex_data.errors import ConfigError
 from tdex_models.index import FrameIndex, build_index, load_index
+from tdex_models.knn import Neighbours
 from tdex_models.policy import POLICIES, NearestNeighbourPolicy
 from tdex_viz.episode import send_images, tactile_views, time_columns
 from tdex_viz.tactile_colours import TactileColours
@@ -68,11 +69,7 @@ def log_neighbours(
     camera = int(index.info.get("camera") or 0)
     send_images(rec, "query/camera", times, camera_frames_of_episodes(root, camera, THUMB, [episode])[0], 85)
     send_images(rec, "query/tactile", times, tactile_views(columns[TACTILE][own], colours)["combined"], None)
-    frames = np.concatenate(
-        [np.concatenate(camera_frames_of_episodes(d["root"], camera, THUMB)) for d in index.info["datasets"]]
-    )
-    tactile = np.concatenate([read_columns(d["root"], [TACTILE])[TACTILE] for d in index.info["datasets"]])
-    tactile_images = tactile_views(tactile, colours)["combined"]
+    frames, tactile_images = index_thumbnails(index, camera, colours)
     for name in policies:
         weights = {m: w for m, w in POLICIES[name].items() if m in index.features}
         if len(weights) < len(POLICIES[name]):
@@ -82,20 +79,50 @@ def log_neighbours(
         found = policy.search.search(observations, k)
         policy.reset()
         chosen = np.array([policy.choose(found, i) for i in range(len(rows))])
-        base = f"neighbours/{name}"
-        for rank in range(found.rows.shape[1]):
-            picked = found.rows[:, rank]
-            send_images(rec, f"{base}/rank_{rank + 1}/camera", times, frames[picked], 85)
-            send_images(rec, f"{base}/rank_{rank + 1}/tactile", times, tactile_images[picked], None)
-        send_images(rec, f"{base}/chosen/camera", times, frames[chosen], 85)
-        _bar_charts(rec, base, found.per_modality, columns[SOURCE_TIME][own])
-        text = [
-            f"chosen: rank {int(np.flatnonzero(found.rows[i] == c)[0]) + 1}, "
-            f"episode {int(index.episode[c])}, frame {int(index.frame[c])}"
-            for i, c in enumerate(chosen)
-        ]
-        rec.send_columns(f"{base}/chosen/text", indexes=times, columns=rr.TextDocument.columns(text=text))
+        log_retrievals(
+            rec, f"neighbours/{name}", times, columns[SOURCE_TIME][own], found, chosen, frames, tactile_images, index
+        )
     return len(rows)
+
+
+def index_thumbnails(index: FrameIndex, camera: int, colours: TactileColours) -> tuple[np.ndarray, np.ndarray]:
+    """Every index row's camera frame (at `THUMB`) and tactile image, read from the indexed datasets."""
+    frames = np.concatenate(
+        [np.concatenate(camera_frames_of_episodes(d["root"], camera, THUMB)) for d in index.info["datasets"]]
+    )
+    tactile = np.concatenate([read_columns(d["root"], [TACTILE])[TACTILE] for d in index.info["datasets"]])
+    return frames, tactile_views(tactile, colours)["combined"]
+
+
+def log_retrievals(
+    rec: rr.RecordingStream,
+    base: str,
+    times: list[Any],
+    seconds: np.ndarray,
+    found: Neighbours,
+    chosen: np.ndarray,
+    frames: np.ndarray,
+    tactile_images: np.ndarray,
+    index: FrameIndex,
+) -> None:
+    """Under ``base``: each rank's camera frame and tactile image, the chosen neighbour, distance bars.
+
+    ``found`` holds the k neighbours of each of T queries, ``chosen`` the (T,) index rows picked
+    after the reject buffer, ``frames`` / ``tactile_images`` the index rows' camera frames and
+    tactile images.
+    """
+    for rank in range(found.rows.shape[1]):
+        picked = found.rows[:, rank]
+        send_images(rec, f"{base}/rank_{rank + 1}/camera", times, frames[picked], 85)
+        send_images(rec, f"{base}/rank_{rank + 1}/tactile", times, tactile_images[picked], None)
+    send_images(rec, f"{base}/chosen/camera", times, frames[chosen], 85)
+    _bar_charts(rec, base, found.per_modality, seconds)
+    text = [
+        f"chosen: rank {int(np.flatnonzero(found.rows[i] == c)[0]) + 1}, "
+        f"episode {int(index.episode[c])}, frame {int(index.frame[c])}"
+        for i, c in enumerate(chosen)
+    ]
+    rec.send_columns(f"{base}/chosen/text", indexes=times, columns=rr.TextDocument.columns(text=text))
 
 
 def _bar_charts(rec: rr.RecordingStream, base: str, per_modality: dict[str, np.ndarray], seconds: np.ndarray) -> None:

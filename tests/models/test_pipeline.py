@@ -122,7 +122,7 @@ def test_cli_errors_are_one_line(models, tmp_path, capsys):
 
 @pytest.mark.slow
 def test_neighbours_recording_holds_k_ranks_per_policy_for_every_frame(models, tmp_path):
-    from tests.viz.test_episode import rows_per_entity
+    from tests.fixtures.rrd import rows_per_entity
 
     rrd = tmp_path / "nn.rrd"
     args = [f"--index={models['index']}", f"--dataset={models['demo']}", "--episode=1", "--k=3", f"--save={rrd}"]

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import subprocess
 
 import mujoco
 import numpy as np
@@ -13,6 +14,8 @@ from tdex_sim.config import SimBenchConfig
 from tdex_sim.rollout import rollout
 from tdex_sim.scene import build_model, wrist_targets
 from tdex_sim.tasks import TASKS, start_configurations
+from tdex_viz.viewer import rerun_binary
+from tests.fixtures.rrd import rows_per_entity
 
 
 def test_wrist_targets_invert_the_wrist_kinematics():
@@ -78,18 +81,28 @@ def test_quick_bench_runs_end_to_end(tmp_path):
     results = run_bench(SimBenchConfig(out=out, quick=True, workers=1), progress=False)
     cells = {(c["task"], c["policy"]): c for c in results["cells"]}
     policies = ("T-Dex", "NN-Image", "NN-Tactile", "NN-Task", "NN-Torque", "BC")
-    assert set(cells) == {(t, p) for t in ("joystick", "book") for p in policies}
+    tasks = results["config"]["tasks"].split(",")
+    assert set(cells) == {(t, p) for t in tasks for p in policies}
     for cell in cells.values():
         assert 0 <= cell["successes"] <= cell["rollouts"] == 3
         assert cell["ci95"][0] <= cell["rate"] <= cell["ci95"][1]
     assert json.loads((out / "results.json").read_text())["cells"] == results["cells"]
     table = (out / "results.md").read_text()
-    assert "| joystick |" in table and "Wilson" in table
+    assert all(f"| {t} |" in table for t in tasks) and "Wilson" in table
     assert (out / "commands.sh").read_text().startswith("tdex sim play")
-    assert list((out / "videos").glob("joystick_*.mp4"))
-    assert [c["policy"] for c in results["play_amounts"]] == ["T-Dex 0.5 min"] * 2  # the play-amount study
-    assert [c["policy"] for c in results["unseen"]] == ["T-Dex unseen", "NN-Image unseen"] * 2  # generalisation
-    assert "Unseen objects" in table
+    assert list((out / "videos").glob(f"{tasks[0]}_*.mp4"))
+    assert [c["policy"] for c in results["play_amounts"]] == ["T-Dex 0.5 min"] * len(tasks)  # play-amount study
+    assert [c["policy"] for c in results["unseen"]] == [f"{p} unseen" for p in policies] * len(tasks)
+    assert [c["policy"] for c in results["representations"]] == ["T-Dex sum"] * len(tasks)  # a tactile ablation
+    assert "Unseen objects" in table and "Tactile representation" in table
     assert (out / "play_amount.png").stat().st_size > 10_000 and "minutes of play" in table
+    # the first T-Dex rollout of each task, with what the policy saw and retrieved at every decision
+    rrd = out / "rollouts" / f"{tasks[0]}_T-Dex.rrd"
+    verify = subprocess.run([rerun_binary(), "rrd", "verify", str(rrd)], capture_output=True, text=True)
+    assert verify.returncode == 0, verify.stderr
+    rows = rows_per_entity(rrd)
+    decisions = rows["/query/camera"]
+    assert decisions >= 1 and rows["/query/tactile"] == decisions
+    assert rows["/neighbours/T-Dex/rank_1/camera"] == rows["/neighbours/T-Dex/chosen/camera"] == decisions
     with pytest.raises(Exception, match="--overwrite"):
         run_bench(SimBenchConfig(out=out, quick=True), progress=False)

@@ -45,8 +45,9 @@ def test_start_configurations_are_fixed_and_inside_the_box():
         assert len({tuple(sorted(i.hidden.items())) for i in a}) == 10  # hidden parameters vary
 
 
-def test_a_task_left_alone_does_not_succeed():
-    task = TASKS["joystick"]
+@pytest.mark.parametrize("name", sorted(TASKS))
+def test_a_task_left_alone_does_not_succeed(name):
+    task = TASKS[name]
     instance = start_configurations(task, 1, seed=0)[0]
     model = build_model(task.scene(instance))
     data = mujoco.MjData(model)

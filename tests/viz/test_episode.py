@@ -11,7 +11,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import rerun.experimental as rx
 
 from pipelines.cli import main
 from tdex_data.contract import TACTILE
@@ -19,6 +18,7 @@ from tdex_data.dataset_columns import read_columns
 from tdex_viz.hand_schematic import pad_centres, pad_labels
 from tdex_viz.tactile_colours import TactileColours
 from tdex_viz.viewer import rerun_binary
+from tests.fixtures.rrd import rows_per_entity
 
 EXPECTED = [
     "/cameras/cam_0",
@@ -35,16 +35,6 @@ EXPECTED = [
     "/series/finger_force/thumb",
     "/series/finger_force/ring",
 ]
-
-
-def rows_per_entity(rrd: Path) -> dict[str, int]:
-    """Time-varying rows per entity path, read back with rerun's own reader."""
-    rows: dict[str, int] = {}
-    for line in str(rx.RrdReader(rrd).store().summary()).splitlines():
-        path, count, static = line.split()[0], int(line.split("rows=")[1].split()[0]), "static=True" in line
-        if not static:
-            rows[path] = rows.get(path, 0) + count
-    return rows
 
 
 def _free_port() -> int:
