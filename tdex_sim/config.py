@@ -10,6 +10,8 @@ from tdex_data.errors import ConfigError
 RECORDING_MINUTES = 1.0  # play is cut into recordings of at most this length
 DEFAULT_TASKS = "joystick,cup,book,bottle_cap"
 QUICK_TASKS = "joystick,bottle_cap"  # --quick with the default tasks: two of them, to stay within 5 minutes
+DEFAULT_REPRESENTATIONS = "pca,sum"
+DEFAULT_PLAY_AMOUNTS = "1,2.5"
 
 
 @dataclass(kw_only=True)
@@ -85,17 +87,18 @@ class SimBenchConfig:
     )
     play_minutes: float = field(default=5.0, metadata={"help": "minutes of simulated play"})
     # the play-amount study: T-Dex with tactile encoders trained on the first M minutes of play
-    play_amounts: str = field(default="1,2.5", metadata={"help": "play minutes for the play-amount study"})
+    play_amounts: str = field(default=DEFAULT_PLAY_AMOUNTS, metadata={"help": "play minutes for the play-amount study"})
     # the representation study: T-Dex with a tactile ablation (tdex train --architecture) in place of BYOL cnn3
     representations: str = field(
-        default="pca,sum", metadata={"help": "tactile ablations for T-Dex (pca, sum, alexnet, raw, ...); none: skip"}
+        default=DEFAULT_REPRESENTATIONS,
+        metadata={"help": "tactile ablations for T-Dex (pca, sum, alexnet, raw, ...); none: skip"},
     )
     demos: int = field(default=6, metadata={"help": "expert demonstrations per task (the paper: 6)"})
     rollouts: int = field(default=10, metadata={"help": "rollouts per task and policy, from fixed starts"})
     tactile_epochs: int = field(default=20, metadata={"help": "BYOL epochs of the tactile encoders"})
     image_epochs: int = field(default=10, metadata={"help": "BYOL epochs of the image encoder"})
     image_size: int = field(default=64, metadata={"help": "image encoder input (px; the paper: 224)"})
-    bc_epochs: int = field(default=30, metadata={"help": "epochs of the BC baseline"})
+    bc_epochs: int = field(default=20, metadata={"help": "epochs of the BC baseline"})
     height: int = field(default=120, metadata={"help": "camera height (px)"})
     width: int = field(default=160, metadata={"help": "camera width (px)"})
     seed: int = field(default=0, metadata={"help": "random seed of every stage"})
@@ -105,7 +108,8 @@ class SimBenchConfig:
     overwrite: bool = field(default=False, metadata={"help": "replace an existing bench folder"})
 
     def resolved(self) -> SimBenchConfig:
-        """The configuration that runs: --quick shrinks every budget."""
+        """The configuration that runs: --quick shrinks every budget (and the task, ablation and
+        play-amount lists, unless they were given)."""
         if not self.quick:
             return self
         from dataclasses import replace
@@ -114,8 +118,8 @@ class SimBenchConfig:
             self,
             tasks=QUICK_TASKS if self.tasks == DEFAULT_TASKS else self.tasks,
             play_minutes=1.0,
-            play_amounts="0.5",
-            representations="sum",
+            play_amounts="0.5" if self.play_amounts == DEFAULT_PLAY_AMOUNTS else self.play_amounts,
+            representations="sum" if self.representations == DEFAULT_REPRESENTATIONS else self.representations,
             demos=3,
             rollouts=3,
             tactile_epochs=4,

@@ -9,6 +9,7 @@ import mujoco
 import numpy as np
 import pytest
 
+from tdex_data.errors import ConfigError
 from tdex_sim.bench import run_bench, wilson
 from tdex_sim.config import SimBenchConfig
 from tdex_sim.rollout import rollout
@@ -106,3 +107,23 @@ def test_quick_bench_runs_end_to_end(tmp_path):
     assert rows["/neighbours/T-Dex/rank_1/camera"] == rows["/neighbours/T-Dex/chosen/camera"] == decisions
     with pytest.raises(Exception, match="--overwrite"):
         run_bench(SimBenchConfig(out=out, quick=True), progress=False)
+
+
+def test_quick_shrinks_the_lists_it_was_not_given():
+    from tdex_sim.config import DEFAULT_TASKS, QUICK_TASKS
+
+    default = SimBenchConfig()
+    assert default.tasks == DEFAULT_TASKS and set(DEFAULT_TASKS.split(",")) == set(TASKS)  # every task by default
+    quick = SimBenchConfig(quick=True).resolved()
+    assert quick.tasks == QUICK_TASKS and quick.representation_list() == ["sum"] and quick.amounts() == [0.5]
+    given = SimBenchConfig(quick=True, tasks="cup", representations="none", play_amounts="").resolved()
+    assert given.tasks == "cup" and given.representation_list() == [] and given.amounts() == []
+    assert given.rollouts == 3  # the budgets shrink all the same
+
+
+def test_bench_rejects_unknown_representations_before_any_work(tmp_path):
+    out = tmp_path / "bench"
+    for wrong in ("cnn3", "nope"):  # cnn3 is the main T-Dex encoder, not an ablation
+        with pytest.raises(ConfigError, match="--representations"):
+            run_bench(SimBenchConfig(out=out, representations=f"pca,{wrong}"), progress=False)
+    assert not out.exists()
