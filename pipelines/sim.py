@@ -29,5 +29,5 @@ def run_bench(config: SimBenchConfig) -> int:
 
     run_bench(config)
     print((config.out / "results.md").read_text())
-    print(f"wrote {config.out}/results.md, results.json, commands.sh and videos/")
+    print(f"wrote {config.out}/results.md, results.json, commands.sh, videos/ and rollouts/ (.rrd)")
     return 0
