@@ -102,7 +102,7 @@ class SimBenchConfig:
     height: int = field(default=120, metadata={"help": "camera height (px)"})
     width: int = field(default=160, metadata={"help": "camera width (px)"})
     seed: int = field(default=0, metadata={"help": "random seed of every stage"})
-    # --quick: the CI-sized run (two tasks, 1 min of play, 3 demos, 3 rollouts, few epochs)
+    # --quick: the CI-sized run (two tasks, 1 min of play, 3 demos, 2 rollouts, few epochs)
     quick: bool = field(default=False, metadata={"help": "a small run that finishes in a few minutes"})
     workers: int = field(default=2, metadata={"help": "parallel simulation processes"})
     overwrite: bool = field(default=False, metadata={"help": "replace an existing bench folder"})
@@ -121,7 +121,7 @@ class SimBenchConfig:
             play_amounts="0.5" if self.play_amounts == DEFAULT_PLAY_AMOUNTS else self.play_amounts,
             representations="sum" if self.representations == DEFAULT_REPRESENTATIONS else self.representations,
             demos=3,
-            rollouts=3,
+            rollouts=2,
             tactile_epochs=4,
             image_epochs=2,
             bc_epochs=10,

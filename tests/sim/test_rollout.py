@@ -85,7 +85,7 @@ def test_quick_bench_runs_end_to_end(tmp_path):
     tasks = results["config"]["tasks"].split(",")
     assert set(cells) == {(t, p) for t in tasks for p in policies}
     for cell in cells.values():
-        assert 0 <= cell["successes"] <= cell["rollouts"] == 3
+        assert 0 <= cell["successes"] <= cell["rollouts"] == 2
         assert cell["ci95"][0] <= cell["rate"] <= cell["ci95"][1]
     assert json.loads((out / "results.json").read_text())["cells"] == results["cells"]
     table = (out / "results.md").read_text()
@@ -118,7 +118,7 @@ def test_quick_shrinks_the_lists_it_was_not_given():
     assert quick.tasks == QUICK_TASKS and quick.representation_list() == ["sum"] and quick.amounts() == [0.5]
     given = SimBenchConfig(quick=True, tasks="cup", representations="none", play_amounts="").resolved()
     assert given.tasks == "cup" and given.representation_list() == [] and given.amounts() == []
-    assert given.rollouts == 3  # the budgets shrink all the same
+    assert given.rollouts == 2  # the budgets shrink all the same
 
 
 def test_bench_rejects_unknown_representations_before_any_work(tmp_path):
@@ -127,3 +127,22 @@ def test_bench_rejects_unknown_representations_before_any_work(tmp_path):
         with pytest.raises(ConfigError, match="--representations"):
             run_bench(SimBenchConfig(out=out, representations=f"pca,{wrong}"), progress=False)
     assert not out.exists()
+
+
+def test_targets_move_within_the_speed_limits_and_reach_the_goal():
+    from tdex_sim.rollout import MAX_FINGER_SPEED, MAX_WRIST_SPEED, MAX_WRIST_TURN, limited_step
+    from tdex_sim.scene import TIMESTEP
+
+    hand, wrist = np.zeros(16), np.zeros(6)
+    hand_goal, wrist_goal = np.full(16, 1.2), np.array([0.3, -0.2, 0.1, 1.0, -0.5, 0.2])
+    steps = 0
+    while not (np.allclose(hand, hand_goal) and np.allclose(wrist, wrist_goal)):
+        new_hand, new_wrist = limited_step(hand, wrist, hand_goal, wrist_goal)
+        assert np.linalg.norm(new_wrist[:3] - wrist[:3]) <= MAX_WRIST_SPEED * TIMESTEP + 1e-12
+        assert np.abs(new_wrist[3:] - wrist[3:]).max() <= MAX_WRIST_TURN * TIMESTEP + 1e-12
+        assert np.abs(new_hand - hand).max() <= MAX_FINGER_SPEED * TIMESTEP + 1e-12
+        hand, wrist, steps = new_hand, new_wrist, steps + 1
+        assert steps < 10_000
+    # the slowest axis sets the time: 0.37 m at 0.4 m/s, 1 rad at 1.5 rad/s, 1.2 rad at 3 rad/s
+    slowest = max(np.linalg.norm([0.3, -0.2, 0.1]) / MAX_WRIST_SPEED, 1.0 / MAX_WRIST_TURN, 1.2 / MAX_FINGER_SPEED)
+    assert steps * TIMESTEP == pytest.approx(slowest, abs=0.01)
