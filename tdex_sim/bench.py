@@ -281,6 +281,35 @@ def run_bench(config: SimBenchConfig, progress: bool = True) -> dict[str, Any]:
     return results
 
 
+def _tdex_with_tactile(
+    run: SimBenchConfig,
+    tasks: list[str],
+    encoders: dict[str, dict[str, Any]],
+    models: Path,
+    tactile: Any,
+    label: str,
+    progress: bool,
+) -> list[Cell]:
+    """Train the tactile encoder ``tactile`` (a TrainConfig), index each task with it, roll T-Dex out."""
+    from tdex_models.checkpoint import load_encoder
+    from tdex_models.index import build_index
+    from tdex_models.train import train
+
+    train(tactile, progress=False)
+    checkpoint = Path(tactile.out) / "best"
+    encoder = load_encoder(checkpoint)  # once: every task's T-Dex shares it
+    cells = []
+    for task in tasks:
+        index = build_index(
+            [run.out / "datasets" / task], checkpoint, models / f"{task}_image" / "best", progress=False
+        )
+        task_encoders = {**encoders[task], "tactile": encoder}
+        act = _actor("T-Dex", index, task_encoders, None, run.image_size)
+        starts = start_configurations(TASKS[task], run.rollouts, run.seed + START_SEED_OFFSET)
+        cells.append(_run_cell(run, task, label, act, starts, progress))
+    return cells
+
+
 def _representation_study(
     run: SimBenchConfig,
     tasks: list[str],
@@ -290,22 +319,10 @@ def _representation_study(
     progress: bool,
 ) -> list[Cell]:
     """T-Dex with each tactile ablation of the model issue in place of the BYOL encoder (same play data)."""
-    from tdex_models.checkpoint import load_encoder
-    from tdex_models.index import build_index
-    from tdex_models.train import train
-
     study: list[Cell] = []
     for representation in run.representation_list():
-        name = f"tactile_{representation}"
-        train(replace(byol, out=models / name, architecture=representation), progress=False)
-        for task in tasks:
-            index = build_index(
-                [run.out / "datasets" / task], models / name / "best", models / f"{task}_image" / "best", progress=False
-            )
-            task_encoders = {**encoders[task], "tactile": load_encoder(models / name / "best")}
-            act = _actor("T-Dex", index, task_encoders, None, run.image_size)
-            starts = start_configurations(TASKS[task], run.rollouts, run.seed + START_SEED_OFFSET)
-            study.append(_run_cell(run, task, f"T-Dex {representation}", act, starts, progress))
+        tactile = replace(byol, out=models / f"tactile_{representation}", architecture=representation)
+        study += _tdex_with_tactile(run, tasks, encoders, models, tactile, f"T-Dex {representation}", progress)
     return study
 
 
@@ -319,23 +336,12 @@ def _play_amount_study(
     progress: bool,
 ) -> list[Cell]:
     """T-Dex with tactile encoders trained on the first M minutes of play; writes play_amount.png."""
-    from tdex_models.checkpoint import load_encoder
-    from tdex_models.index import build_index
     from tdex_models.plots import success_vs_play
-    from tdex_models.train import train
 
     study: list[Cell] = []
     for minutes in run.amounts():
-        name = f"tactile_{minutes:g}min"
-        train(replace(byol, out=models / name, minutes=minutes), progress=False)
-        for task in tasks:
-            index = build_index(
-                [run.out / "datasets" / task], models / name / "best", models / f"{task}_image" / "best", progress=False
-            )
-            task_encoders = {**encoders[task], "tactile": load_encoder(models / name / "best")}
-            act = _actor("T-Dex", index, task_encoders, None, run.image_size)
-            starts = start_configurations(TASKS[task], run.rollouts, run.seed + START_SEED_OFFSET)
-            study.append(_run_cell(run, task, f"T-Dex {minutes:g} min", act, starts, progress))
+        tactile = replace(byol, out=models / f"tactile_{minutes:g}min", minutes=minutes)
+        study += _tdex_with_tactile(run, tasks, encoders, models, tactile, f"T-Dex {minutes:g} min", progress)
     if study:
         curves: dict[str, list[tuple[float, float, float, float]]] = {}
         for cell in [*study, *(c for c in cells if c.policy == "T-Dex")]:

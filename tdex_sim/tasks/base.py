@@ -66,6 +66,11 @@ class Task:
         raise NotImplementedError
 
 
+def joint_position(model: Any, data: Any, joint: str) -> float:
+    """The position of a task object's joint (hinge angle, rad) in the simulator state."""
+    return float(data.qpos[model.jnt_qposadr[model.joint(joint).id]])
+
+
 def start_configurations(task: Task, count: int, seed: int, variant: str = "seen") -> list[TaskInstance]:
     """The fixed start configurations of a task (the bench's 10 per task): start ``i`` uses rng([seed, i])."""
     return [task.sample(np.random.default_rng([seed, i]), variant) for i in range(count)]

@@ -13,7 +13,7 @@ import numpy as np
 
 from tdex_sim.play import KeyframeController
 from tdex_sim.scene import MOUNT_POS, Scene
-from tdex_sim.tasks.base import HOME_HAND, HOME_WRIST, Task, TaskInstance
+from tdex_sim.tasks.base import HOME_HAND, HOME_WRIST, Task, TaskInstance, joint_position
 
 SUCCESS_ANGLE = 1.6  # rad: past the vertical (a frictional hinge stays where it is left)
 COVER_THICKNESS = 0.006  # m
@@ -51,7 +51,7 @@ class BookTask(Task):
         return Scene(fixtures=fixtures)
 
     def success(self, model: Any, data: Any, instance: TaskInstance) -> bool:
-        return bool(data.qpos[model.jnt_qposadr[model.joint("cover_hinge").id]] >= SUCCESS_ANGLE)
+        return bool(joint_position(model, data, "cover_hinge") >= SUCCESS_ANGLE)
 
     def expert(self, instance: TaskInstance, rng: np.random.Generator) -> KeyframeController:
         """Fingertips level with the gap under the cover's edge, slide in, then lift and sweep it over."""

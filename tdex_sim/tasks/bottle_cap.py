@@ -14,7 +14,7 @@ import numpy as np
 
 from tdex_sim.play import KeyframeController
 from tdex_sim.scene import Scene
-from tdex_sim.tasks.base import HOME_HAND, HOME_WRIST, Task, TaskInstance
+from tdex_sim.tasks.base import HOME_HAND, HOME_WRIST, Task, TaskInstance, joint_position
 from tdex_sim.tasks.grasp import GRASP, PREGRASP, grasp_wrist
 
 SUCCESS_ANGLE = 0.8  # rad: turned at least this far in the opening direction
@@ -57,7 +57,7 @@ class BottleCapTask(Task):
         return Scene(fixtures=fixtures)
 
     def success(self, model: Any, data: Any, instance: TaskInstance) -> bool:
-        return bool(data.qpos[model.jnt_qposadr[model.joint("cap_hinge").id]] >= SUCCESS_ANGLE)
+        return bool(joint_position(model, data, "cap_hinge") >= SUCCESS_ANGLE)
 
     def expert(self, instance: TaskInstance, rng: np.random.Generator) -> KeyframeController:
         """Half-curled fingers around the cap from above, close, twist the wrist about the cap's axis."""

@@ -13,7 +13,7 @@ import numpy as np
 
 from tdex_sim.play import KeyframeController
 from tdex_sim.scene import MOUNT_POS, Scene
-from tdex_sim.tasks.base import HOME_HAND, HOME_WRIST, Task, TaskInstance
+from tdex_sim.tasks.base import HOME_HAND, HOME_WRIST, Task, TaskInstance, joint_position
 
 PIVOT_HEIGHT = 0.02  # m: the lever's hinge above the table
 SUCCESS_ANGLE = -0.5  # rad: pulled back (towards the robot) at least this far
@@ -49,7 +49,7 @@ class JoystickTask(Task):
         return Scene(fixtures=fixtures)
 
     def success(self, model: Any, data: Any, instance: TaskInstance) -> bool:
-        return bool(data.qpos[model.jnt_qposadr[model.joint("lever_hinge").id]] <= SUCCESS_ANGLE)
+        return bool(joint_position(model, data, "lever_hinge") <= SUCCESS_ANGLE)
 
     def expert(self, instance: TaskInstance, rng: np.random.Generator) -> KeyframeController:
         """Fingers straight over the knob, lower, curl into a hook beyond it, pull back 7 cm."""
