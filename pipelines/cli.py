@@ -12,7 +12,7 @@
     tdex publish  DATASET_ROOT --repo-id=USER/NAME [--private] [--tags=...] [--revision=BRANCH] [--dry-run]
     tdex publish-model CKPT --repo-id=USER/NAME [--private] [--tags=...] [--revision=BRANCH] [--dry-run]
     tdex sim      play --out=DIR [--minutes=2] [--seed=0] [--cameras=2]
-    tdex sim      demos --task=joystick|cup|book|bottle_cap --n=6 --out=DIR [--seed=0]
+    tdex sim      demos --task=joystick|cup|bowl|book|bottle_cap --n=6 --out=DIR [--seed=0]
     tdex bench    sim [--quick] [--out=outputs/bench] [--tasks=...] [--policies=...]
     tdex demo
 
@@ -164,7 +164,7 @@ def _parser() -> argparse.ArgumentParser:
         "sim",
         help="play + demos -> ingest -> BYOL -> index -> closed-loop rollouts -> success-rate table",
         description="The T-Dex chain in the simulator, ending in a success-rate table (tasks x policies, Wilson "
-        "95 %% intervals), videos of a success and a failure per cell, under --out.",
+        "95 % intervals), videos of a success and a failure per cell, under --out.",
     )
     add_dataclass_arguments(bench_sim, SimBenchConfig)
     demo = commands.add_parser(

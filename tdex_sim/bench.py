@@ -5,8 +5,9 @@ Stages, each the library call behind a CLI stage (the equivalent commands are wr
 2 cm demos, `tdex ingest`), BYOL tactile on play and image on the demos plus a tactile encoder
 on the demos only for NN-Task (`tdex train`), one index per task (`tdex index`), then rollouts:
 every policy from the same fixed start configurations of every task, with a Wilson 95 %
-interval per cell, on the seen and on the unseen objects; T-Dex with each tactile ablation
-(``--representations``) and with encoders trained on less play (``--play-amounts``). Writes
+interval per cell; every policy on the unseen objects, T-Dex with each tactile ablation
+(``--representations``) and T-Dex with encoders trained on less play (``--play-amounts``), each
+study on its own tasks (``--unseen-tasks`` etc.; by default the paper's). Writes
 ``results.md`` / ``results.json`` (tables, configuration, seeds, versions), one video of a
 success and of a failure per cell under ``videos/``, and the first T-Dex rollout of each task
 with its retrieved neighbours as a Rerun recording under ``rollouts/``.
@@ -124,9 +125,11 @@ def run_bench(config: SimBenchConfig, progress: bool = True) -> dict[str, Any]:
     from tdex_sim.play import simulate_play
 
     run = config.resolved()
-    tasks = [t.strip() for t in run.tasks.split(",") if t.strip()]
+    tasks = run.task_list()
     policies = [p.strip() for p in run.policies.split(",") if p.strip()]
-    unknown = [t for t in tasks if t not in TASKS] + [p for p in policies if p not in BENCH_POLICIES]
+    studies = ",".join((run.unseen_tasks, run.representation_tasks, run.play_amount_tasks)).split(",")
+    study_tasks = [t.strip() for t in studies if t.strip() not in ("", "all", "none")]
+    unknown = [t for t in tasks + study_tasks if t not in TASKS] + [p for p in policies if p not in BENCH_POLICIES]
     if unknown or not tasks or not policies:
         raise ConfigError(f"bench sim: unknown tasks or policies {unknown}; tasks: {list(TASKS)}, {BENCH_POLICIES}")
     wrong = [r for r in run.representation_list() if r not in ENCODERS + FIXED_FEATURES or r == "cnn3"]
@@ -254,15 +257,16 @@ def run_bench(config: SimBenchConfig, progress: bool = True) -> dict[str, Any]:
             cells.append(_run_cell(run, task, name, actor(name, task), starts, progress, out / "videos", rrd))
     stage("rollouts")
     unseen: list[Cell] = []
-    for task in tasks:
+    for task in run.study_tasks("unseen"):
         starts = start_configurations(TASKS[task], run.rollouts, run.seed + START_SEED_OFFSET, "unseen")
         for name in policies:
             unseen.append(_run_cell(run, task, f"{name} unseen", actor(name, task), starts, progress))
-    stage("unseen objects")
-    ablations = _representation_study(run, tasks, encoders, models, byol, progress)
+    if unseen:
+        stage("unseen objects")
+    ablations = _representation_study(run, run.study_tasks("representation"), encoders, models, byol, progress)
     if ablations:
         stage("representations")
-    play_study = _play_amount_study(run, tasks, encoders, models, byol, cells, progress)
+    play_study = _play_amount_study(run, run.study_tasks("play_amount"), encoders, models, byol, cells, progress)
     if play_study:
         stage("play amounts")
     results = {
@@ -320,6 +324,8 @@ def _representation_study(
 ) -> list[Cell]:
     """T-Dex with each tactile ablation of the model issue in place of the BYOL encoder (same play data)."""
     study: list[Cell] = []
+    if not tasks:
+        return study
     for representation in run.representation_list():
         tactile = replace(byol, out=models / f"tactile_{representation}", architecture=representation)
         study += _tdex_with_tactile(run, tasks, encoders, models, tactile, f"T-Dex {representation}", progress)
@@ -339,12 +345,14 @@ def _play_amount_study(
     from tdex_models.plots import success_vs_play
 
     study: list[Cell] = []
+    if not tasks:
+        return study
     for minutes in run.amounts():
         tactile = replace(byol, out=models / f"tactile_{minutes:g}min", minutes=minutes)
         study += _tdex_with_tactile(run, tasks, encoders, models, tactile, f"T-Dex {minutes:g} min", progress)
     if study:
         curves: dict[str, list[tuple[float, float, float, float]]] = {}
-        for cell in [*study, *(c for c in cells if c.policy == "T-Dex")]:
+        for cell in [*study, *(c for c in cells if c.policy == "T-Dex" and c.task in tasks)]:
             minutes = run.play_minutes if cell.policy == "T-Dex" else float(cell.policy.split()[1])
             row = cell.row()
             curves.setdefault(cell.task, []).append((minutes, row["rate"], *row["ci95"]))
@@ -449,18 +457,24 @@ def _table(cells: list[dict[str, Any]], tasks: list[str], columns: list[str], su
     return lines
 
 
+def _tasks_in(cells: list[dict[str, Any]], tasks: list[str]) -> list[str]:
+    """The tasks, in the bench's order, that a study's cells cover."""
+    covered = {c["task"] for c in cells}
+    return [t for t in tasks if t in covered]
+
+
 def results_markdown(results: dict[str, Any], tasks: list[str], policies: list[str]) -> str:
     """The success-rate tables (tasks x policies, successes / rollouts and the 95 % interval)."""
     lines = _table(results["cells"], tasks, policies)
     if results.get("unseen"):
         lines += ["", "Unseen objects (changed size; the same start positions and hidden parameters):", ""]
-        lines += _table(results["unseen"], tasks, policies, " unseen")
+        lines += _table(results["unseen"], _tasks_in(results["unseen"], tasks), policies, " unseen")
     if results.get("representations"):
         names = list(dict.fromkeys(c["policy"].removeprefix("T-Dex ") for c in results["representations"]))
         lines += ["", "Tactile representation (T-Dex; cnn3 is BYOL, the T-Dex column above):", ""]
         rows = [{**c, "policy": "cnn3"} for c in results["cells"] if c["policy"] == "T-Dex"]
         rows += [{**c, "policy": c["policy"].removeprefix("T-Dex ")} for c in results["representations"]]
-        lines += _table(rows, tasks, ["cnn3", *names])
+        lines += _table(rows, _tasks_in(results["representations"], tasks), ["cnn3", *names])
     if results.get("play_amounts"):
         lines += ["", "Play amount (T-Dex; the full play set is the T-Dex column above):", ""]
         lines += ["| task | minutes of play | successes |", "|---|---|---|"]

@@ -8,10 +8,16 @@ from pathlib import Path
 from tdex_data.errors import ConfigError
 
 RECORDING_MINUTES = 1.0  # play is cut into recordings of at most this length
-DEFAULT_TASKS = "joystick,cup,book,bottle_cap"
+DEFAULT_TASKS = "joystick,cup,bowl,book,bottle_cap"
 QUICK_TASKS = "joystick,bottle_cap"  # --quick with the default tasks: two of them, to stay within 5 minutes
 DEFAULT_REPRESENTATIONS = "pca,sum"
 DEFAULT_PLAY_AMOUNTS = "1,2.5"
+# the tasks of each study, as in the paper: its unseen-object rollouts are of cups and bowls, its
+# representation ablations of book, cup (architectures) and bowl (PCA, sums), its play-amount
+# study of book and cup
+DEFAULT_UNSEEN_TASKS = "cup,bowl"
+DEFAULT_REPRESENTATION_TASKS = "cup,bowl,book"
+DEFAULT_PLAY_AMOUNT_TASKS = "cup,book"
 
 
 @dataclass(kw_only=True)
@@ -86,6 +92,16 @@ class SimBenchConfig:
         default="T-Dex,NN-Image,NN-Tactile,NN-Task,NN-Torque,BC", metadata={"help": "policies, comma-separated"}
     )
     play_minutes: float = field(default=5.0, metadata={"help": "minutes of simulated play"})
+    # which of --tasks each study runs on (all: every one; none: skip the study)
+    unseen_tasks: str = field(
+        default=DEFAULT_UNSEEN_TASKS, metadata={"help": "tasks of the unseen-object row (all | none | list)"}
+    )
+    representation_tasks: str = field(
+        default=DEFAULT_REPRESENTATION_TASKS, metadata={"help": "tasks of the representation study (all | none | list)"}
+    )
+    play_amount_tasks: str = field(
+        default=DEFAULT_PLAY_AMOUNT_TASKS, metadata={"help": "tasks of the play-amount study (all | none | list)"}
+    )
     # the play-amount study: T-Dex with tactile encoders trained on the first M minutes of play
     play_amounts: str = field(default=DEFAULT_PLAY_AMOUNTS, metadata={"help": "play minutes for the play-amount study"})
     # the representation study: T-Dex with a tactile ablation (tdex train --architecture) in place of BYOL cnn3
@@ -102,14 +118,14 @@ class SimBenchConfig:
     height: int = field(default=120, metadata={"help": "camera height (px)"})
     width: int = field(default=160, metadata={"help": "camera width (px)"})
     seed: int = field(default=0, metadata={"help": "random seed of every stage"})
-    # --quick: the CI-sized run (two tasks, 1 min of play, 3 demos, 2 rollouts, few epochs)
+    # --quick: the CI-sized run (two tasks and every study on both, 1 min of play, 3 demos, 2 rollouts, few epochs)
     quick: bool = field(default=False, metadata={"help": "a small run that finishes in a few minutes"})
     workers: int = field(default=2, metadata={"help": "parallel simulation processes"})
     overwrite: bool = field(default=False, metadata={"help": "replace an existing bench folder"})
 
     def resolved(self) -> SimBenchConfig:
-        """The configuration that runs: --quick shrinks every budget (and the task, ablation and
-        play-amount lists, unless they were given)."""
+        """The configuration that runs: --quick shrinks every budget, and replaces the task, ablation,
+        play-amount and study-task lists that were not given (its studies run on both its tasks)."""
         if not self.quick:
             return self
         from dataclasses import replace
@@ -120,12 +136,28 @@ class SimBenchConfig:
             play_minutes=1.0,
             play_amounts="0.5" if self.play_amounts == DEFAULT_PLAY_AMOUNTS else self.play_amounts,
             representations="sum" if self.representations == DEFAULT_REPRESENTATIONS else self.representations,
+            unseen_tasks="all" if self.unseen_tasks == DEFAULT_UNSEEN_TASKS else self.unseen_tasks,
+            representation_tasks="all"
+            if self.representation_tasks == DEFAULT_REPRESENTATION_TASKS
+            else self.representation_tasks,
+            play_amount_tasks="all" if self.play_amount_tasks == DEFAULT_PLAY_AMOUNT_TASKS else self.play_amount_tasks,
             demos=3,
             rollouts=2,
             tactile_epochs=4,
             image_epochs=2,
             bc_epochs=10,
         )
+
+    def task_list(self) -> list[str]:
+        return [t.strip() for t in self.tasks.split(",") if t.strip()]
+
+    def study_tasks(self, study: str) -> list[str]:
+        """The tasks of ``--tasks`` that a study (``unseen``, ``representation``, ``play_amount``) runs on."""
+        chosen = getattr(self, f"{study}_tasks").strip()
+        if chosen == "all":
+            return self.task_list()
+        names = {t.strip() for t in chosen.split(",") if t.strip() and t.strip() != "none"}
+        return [t for t in self.task_list() if t in names]
 
     def representation_list(self) -> list[str]:
         """The tactile ablations of the representation study (``none``: none)."""

@@ -91,6 +91,6 @@ def test_the_sim_commands(tmp_path, capsys):
     capsys.readouterr()
     assert main(["sim", "demos", "--task=nope", f"--out={tmp_path / 'x'}"]) == 1
     error = capsys.readouterr().err
-    assert error.count("\n") == 1 and "--task must be one of joystick, cup, book, bottle_cap" in error
+    assert error.count("\n") == 1 and "--task must be one of joystick, cup, bowl, book, bottle_cap" in error
     assert main(["sim", "play", f"--out={tmp_path / 'play'}", "--minutes=0.02", "--cameras=0"]) == 1  # no overwrite
     assert "--overwrite" in capsys.readouterr().err

@@ -4,13 +4,14 @@ from __future__ import annotations
 
 import json
 import subprocess
+from dataclasses import asdict
 
 import mujoco
 import numpy as np
 import pytest
 
 from tdex_data.errors import ConfigError
-from tdex_sim.bench import run_bench, wilson
+from tdex_sim.bench import Cell, results_markdown, run_bench, wilson
 from tdex_sim.config import SimBenchConfig
 from tdex_sim.rollout import rollout
 from tdex_sim.scene import build_model, wrist_targets
@@ -116,16 +117,45 @@ def test_quick_shrinks_the_lists_it_was_not_given():
     assert default.tasks == DEFAULT_TASKS and set(DEFAULT_TASKS.split(",")) == set(TASKS)  # every task by default
     quick = SimBenchConfig(quick=True).resolved()
     assert quick.tasks == QUICK_TASKS and quick.representation_list() == ["sum"] and quick.amounts() == [0.5]
+    assert all(quick.study_tasks(s) == quick.task_list() for s in ("unseen", "representation", "play_amount"))
     given = SimBenchConfig(quick=True, tasks="cup", representations="none", play_amounts="").resolved()
     assert given.tasks == "cup" and given.representation_list() == [] and given.amounts() == []
     assert given.rollouts == 2  # the budgets shrink all the same
+    # the studies run on the paper's tasks, those of --tasks among them, in the order of --tasks
+    assert default.study_tasks("unseen") == ["cup", "bowl"] and default.study_tasks("play_amount") == ["cup", "book"]
+    chosen = SimBenchConfig(tasks="book,joystick", representation_tasks="joystick,book", unseen_tasks="none")
+    assert chosen.study_tasks("representation") == ["book", "joystick"] and chosen.study_tasks("unseen") == []
+    assert chosen.study_tasks("play_amount") == ["book"]
 
 
-def test_bench_rejects_unknown_representations_before_any_work(tmp_path):
+def test_study_tables_list_only_the_tasks_they_ran_on():
+    def rows(policy, tasks):
+        return [Cell(t, policy, 3, 10, [1.0] * 10).row() for t in tasks]
+
+    results = {
+        "cells": rows("T-Dex", ["joystick", "cup", "bowl"]),
+        "unseen": rows("T-Dex unseen", ["bowl"]),
+        "representations": rows("T-Dex sum", ["cup", "bowl"]),
+        "play_amounts": [],
+        "config": asdict(SimBenchConfig(rollouts=10)),
+        "seconds": {"rollouts": 1.0},
+        "versions": {"tdex": "0"},
+    }
+    table = results_markdown(results, ["joystick", "cup", "bowl"], ["T-Dex"])
+    main, unseen, representation = table.split("\n\n")[:5:2]
+    assert [line.split(" |")[0] for line in main.splitlines()[2:]] == ["| joystick", "| cup", "| bowl"]
+    assert [line.split(" |")[0] for line in unseen.splitlines()[2:]] == ["| bowl"]
+    assert [line.split(" |")[0] for line in representation.splitlines()[2:]] == ["| cup", "| bowl"]
+    assert "3/10 (11-60 %)" in representation.splitlines()[2]  # the cnn3 column: the main T-Dex cell
+
+
+def test_bench_rejects_unknown_representations_and_tasks_before_any_work(tmp_path):
     out = tmp_path / "bench"
     for wrong in ("cnn3", "nope"):  # cnn3 is the main T-Dex encoder, not an ablation
         with pytest.raises(ConfigError, match="--representations"):
             run_bench(SimBenchConfig(out=out, representations=f"pca,{wrong}"), progress=False)
+    with pytest.raises(ConfigError, match=r"unknown tasks.*'bowls'"):
+        run_bench(SimBenchConfig(out=out, unseen_tasks="cup,bowls"), progress=False)
     assert not out.exists()
 
 
