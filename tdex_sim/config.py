@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 from tdex_data.errors import ConfigError
 
@@ -81,6 +82,23 @@ class SimDemosConfig(RecordingOptions):
         self.check_recording("sim demos")
 
 
+# what --quick sets: two tasks with every study on both, 1 min of play, 3 demos, 2 rollouts, few epochs
+QUICK: dict[str, Any] = {
+    "tasks": QUICK_TASKS,
+    "play_minutes": 1.0,
+    "play_amounts": "0.5",
+    "representations": "sum",
+    "unseen_tasks": "all",
+    "representation_tasks": "all",
+    "play_amount_tasks": "all",
+    "demos": 3,
+    "rollouts": 2,
+    "tactile_epochs": 4,
+    "image_epochs": 2,
+    "bc_epochs": 10,
+}
+
+
 @dataclass
 class SimBenchConfig:
     """Options of `tdex bench sim`: the whole chain, from simulated play to closed-loop success rates."""
@@ -118,35 +136,21 @@ class SimBenchConfig:
     height: int = field(default=120, metadata={"help": "camera height (px)"})
     width: int = field(default=160, metadata={"help": "camera width (px)"})
     seed: int = field(default=0, metadata={"help": "random seed of every stage"})
-    # --quick: the CI-sized run (two tasks and every study on both, 1 min of play, 3 demos, 2 rollouts, few epochs)
+    # --quick: the CI-sized run (`QUICK`), for every option left at its default
     quick: bool = field(default=False, metadata={"help": "a small run that finishes in a few minutes"})
     workers: int = field(default=2, metadata={"help": "parallel simulation processes"})
     overwrite: bool = field(default=False, metadata={"help": "replace an existing bench folder"})
 
     def resolved(self) -> SimBenchConfig:
-        """The configuration that runs: --quick shrinks every budget, and replaces the task, ablation,
-        play-amount and study-task lists that were not given (its studies run on both its tasks)."""
+        """The configuration that runs: --quick replaces every option still at its default with its
+        CI-sized value (`QUICK`); options given on the command line are kept (a value equal to the
+        default counts as not given)."""
         if not self.quick:
             return self
-        from dataclasses import replace
+        from dataclasses import fields, replace
 
-        return replace(
-            self,
-            tasks=QUICK_TASKS if self.tasks == DEFAULT_TASKS else self.tasks,
-            play_minutes=1.0,
-            play_amounts="0.5" if self.play_amounts == DEFAULT_PLAY_AMOUNTS else self.play_amounts,
-            representations="sum" if self.representations == DEFAULT_REPRESENTATIONS else self.representations,
-            unseen_tasks="all" if self.unseen_tasks == DEFAULT_UNSEEN_TASKS else self.unseen_tasks,
-            representation_tasks="all"
-            if self.representation_tasks == DEFAULT_REPRESENTATION_TASKS
-            else self.representation_tasks,
-            play_amount_tasks="all" if self.play_amount_tasks == DEFAULT_PLAY_AMOUNT_TASKS else self.play_amount_tasks,
-            demos=3,
-            rollouts=2,
-            tactile_epochs=4,
-            image_epochs=2,
-            bc_epochs=10,
-        )
+        defaults = {f.name: f.default for f in fields(self)}
+        return replace(self, **{k: v for k, v in QUICK.items() if getattr(self, k) == defaults[k]})
 
     def task_list(self) -> list[str]:
         return [t.strip() for t in self.tasks.split(",") if t.strip()]

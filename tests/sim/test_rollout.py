@@ -110,7 +110,7 @@ def test_quick_bench_runs_end_to_end(tmp_path):
         run_bench(SimBenchConfig(out=out, quick=True), progress=False)
 
 
-def test_quick_shrinks_the_lists_it_was_not_given():
+def test_quick_shrinks_the_options_it_was_not_given():
     from tdex_sim.config import DEFAULT_TASKS, QUICK_TASKS
 
     default = SimBenchConfig()
@@ -120,7 +120,9 @@ def test_quick_shrinks_the_lists_it_was_not_given():
     assert all(quick.study_tasks(s) == quick.task_list() for s in ("unseen", "representation", "play_amount"))
     given = SimBenchConfig(quick=True, tasks="cup", representations="none", play_amounts="").resolved()
     assert given.tasks == "cup" and given.representation_list() == [] and given.amounts() == []
-    assert given.rollouts == 2  # the budgets shrink all the same
+    assert given.rollouts == 2 and given.demos == 3  # the budgets not given shrink all the same
+    budgets = SimBenchConfig(quick=True, rollouts=5, tactile_epochs=7).resolved()
+    assert (budgets.rollouts, budgets.tactile_epochs, budgets.image_epochs) == (5, 7, 2)  # given ones are kept
     # the studies run on the paper's tasks, those of --tasks among them, in the order of --tasks
     assert default.study_tasks("unseen") == ["cup", "bowl"] and default.study_tasks("play_amount") == ["cup", "book"]
     chosen = SimBenchConfig(tasks="book,joystick", representation_tasks="joystick,book", unseen_tasks="none")
