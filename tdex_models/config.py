@@ -57,8 +57,9 @@ class TrainConfig:
     image_size: int = field(default=224, metadata={"help": "image encoder input side, px"})
     # pca: number of components kept
     pca_components: int = field(default=100, metadata={"help": "components of --architecture=pca"})
-    # passes over the data (paper: up to 1000, GPU work)
-    epochs: int = field(default=10, metadata={"help": "epochs"})
+    # passes over the data (paper: up to 1000, GPU work); 0 saves the seeded initialisation untrained,
+    # the no-pre-training baseline (play amount 0)
+    epochs: int = field(default=10, metadata={"help": "epochs (0: save the seeded initialisation, untrained)"})
     # Adam learning rate and weight decay (paper: 1e-3, 1e-5)
     lr: float = field(default=1e-3, metadata={"help": "learning rate"})
     weight_decay: float = field(default=1e-5, metadata={"help": "weight decay"})
@@ -101,8 +102,8 @@ class TrainConfig:
             raise ConfigError("--shuffle-seed permutes tactile pads; it does not apply to --encoder=image")
         if self.ema_schedule not in ("constant", "cosine") or self.save not in ("target", "online"):
             raise ConfigError("--ema-schedule must be constant|cosine and --save target|online")
-        if self.batch < 2 or self.epochs < 1 or not 0.0 <= self.ema_decay <= 1.0:
-            raise ConfigError("--batch-size must be >= 2, --epochs >= 1 and --ema-decay in [0, 1]")
+        if self.batch < 2 or self.epochs < 0 or not 0.0 <= self.ema_decay <= 1.0:
+            raise ConfigError("--batch-size must be >= 2, --epochs >= 0 and --ema-decay in [0, 1]")
 
 
 @dataclass

@@ -235,11 +235,14 @@ def _byol(
             },
             out / "last" / STATE_FILE,
         )
+    if config.epochs == 0:  # the no-pre-training baseline: the seeded initialisation as it is
+        initial = cast(TactileEncoder | ImageEncoder, model.target_encoder)
+        save_encoder(out / "best", initial, {**info, "weights_of": "initialisation", "epoch": 0})
     elapsed = time.perf_counter() - started
     return TrainReport(
         out=out,
         losses=losses,
-        best_epoch=int(np.argmin(losses)) + 1,
+        best_epoch=int(np.argmin(losses)) + 1 if losses else 0,
         samples_per_s=seen / max(elapsed, 1e-9),
         loader_wait=waited / max(elapsed, 1e-9),
     )

@@ -341,14 +341,16 @@ def _play_amount_study(
     cells: list[Cell],
     progress: bool,
 ) -> list[Cell]:
-    """T-Dex with tactile encoders trained on the first M minutes of play; writes play_amount.png."""
+    """T-Dex with tactile encoders trained on the first M minutes of play (0: untrained); writes play_amount.png."""
     from tdex_models.plots import success_vs_play
 
     study: list[Cell] = []
     if not tasks:
         return study
     for minutes in run.amounts():
-        tactile = replace(byol, out=models / f"tactile_{minutes:g}min", minutes=minutes)
+        # 0 minutes: no play at all, the encoder as initialised from the same seed
+        epochs = byol.epochs if minutes else 0
+        tactile = replace(byol, out=models / f"tactile_{minutes:g}min", minutes=minutes or None, epochs=epochs)
         study += _tdex_with_tactile(run, tasks, encoders, models, tactile, f"T-Dex {minutes:g} min", progress)
     if study:
         curves: dict[str, list[tuple[float, float, float, float]]] = {}

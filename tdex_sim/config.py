@@ -86,7 +86,7 @@ class SimDemosConfig(RecordingOptions):
 QUICK: dict[str, Any] = {
     "tasks": QUICK_TASKS,
     "play_minutes": 1.0,
-    "play_amounts": "0.5",
+    "play_amounts": "0",  # the untrained encoder: no second BYOL run
     "representations": "sum",
     "unseen_tasks": "all",
     "representation_tasks": "all",
@@ -120,7 +120,7 @@ class SimBenchConfig:
     play_amount_tasks: str = field(
         default=DEFAULT_PLAY_AMOUNT_TASKS, metadata={"help": "tasks of the play-amount study (all | none | list)"}
     )
-    # the play-amount study: T-Dex with tactile encoders trained on the first M minutes of play
+    # the play-amount study: T-Dex with tactile encoders trained on the first M minutes of play (0: untrained)
     play_amounts: str = field(default=DEFAULT_PLAY_AMOUNTS, metadata={"help": "play minutes for the play-amount study"})
     # the representation study: T-Dex with a tactile ablation (tdex train --architecture) in place of BYOL cnn3
     representations: str = field(
@@ -168,6 +168,7 @@ class SimBenchConfig:
         return [r.strip() for r in self.representations.split(",") if r.strip() and r.strip() != "none"]
 
     def amounts(self) -> list[float]:
-        """The play amounts below the full play set (the full set is the main T-Dex row)."""
+        """The play amounts below the full play set (the full set is the main T-Dex row); 0 is the
+        tactile encoder at its seeded initialisation, without pre-training."""
         values = sorted({float(v) for v in self.play_amounts.split(",") if v.strip()})
-        return [v for v in values if 0 < v < self.play_minutes]
+        return [v for v in values if 0 <= v < self.play_minutes]

@@ -59,6 +59,24 @@ def test_minutes_keeps_the_first_part_of_the_data(dataset, tmp_path):
     assert 200 <= frames <= 260  # 2.5 s of 100 Hz tactile steps
 
 
+@pytest.mark.slow
+def test_zero_epochs_saves_the_seeded_initialisation(dataset, tmp_path):
+    from tdex_models.encoders import EncoderSpec, TactileEncoder
+
+    report = train(_config(dataset, tmp_path / "none", epochs=0), progress=False)
+    assert report.losses == [] and report.best_epoch == 0 and not (tmp_path / "none" / "last").exists()
+    config = json.loads((tmp_path / "none" / "best" / CONFIG_FILE).read_text())
+    assert config["weights_of"] == "initialisation" and config["epoch"] == 0
+    untrained = load_encoder(tmp_path / "none" / "best")
+    torch.manual_seed(3)  # the run's seed: the same initialisation
+    fresh = TactileEncoder(EncoderSpec("cnn3", None, "last"), weights="none")
+    trained = load_encoder(train(_config(dataset, tmp_path / "one", epochs=1), progress=False).out / "best")
+    tactile = torch.from_numpy(read_columns(dataset, [TACTILE])[TACTILE][:5].copy())
+    with torch.no_grad():
+        assert torch.allclose(untrained(tactile), fresh.eval()(tactile), atol=1e-6)
+        assert not torch.allclose(untrained(tactile), trained(tactile), atol=1e-4)
+
+
 @pytest.mark.parametrize(
     ("options", "words"),
     [

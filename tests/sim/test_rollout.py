@@ -93,7 +93,9 @@ def test_quick_bench_runs_end_to_end(tmp_path):
     assert all(f"| {t} |" in table for t in tasks) and "Wilson" in table
     assert (out / "commands.sh").read_text().startswith("tdex sim play")
     assert list((out / "videos").glob(f"{tasks[0]}_*.mp4"))
-    assert [c["policy"] for c in results["play_amounts"]] == ["T-Dex 0.5 min"] * len(tasks)  # play-amount study
+    assert [c["policy"] for c in results["play_amounts"]] == ["T-Dex 0 min"] * len(
+        tasks
+    )  # play-amount study (untrained)
     assert [c["policy"] for c in results["unseen"]] == [f"{p} unseen" for p in policies] * len(tasks)
     assert [c["policy"] for c in results["representations"]] == ["T-Dex sum"] * len(tasks)  # a tactile ablation
     assert "Unseen objects" in table and "Tactile representation" in table
@@ -116,11 +118,12 @@ def test_quick_shrinks_the_options_it_was_not_given():
     default = SimBenchConfig()
     assert default.tasks == DEFAULT_TASKS and set(DEFAULT_TASKS.split(",")) == set(TASKS)  # every task by default
     quick = SimBenchConfig(quick=True).resolved()
-    assert quick.tasks == QUICK_TASKS and quick.representation_list() == ["sum"] and quick.amounts() == [0.5]
+    assert quick.tasks == QUICK_TASKS and quick.representation_list() == ["sum"] and quick.amounts() == [0.0]
     assert all(quick.study_tasks(s) == quick.task_list() for s in ("unseen", "representation", "play_amount"))
     given = SimBenchConfig(quick=True, tasks="cup", representations="none", play_amounts="").resolved()
     assert given.tasks == "cup" and given.representation_list() == [] and given.amounts() == []
     assert given.rollouts == 2 and given.demos == 3  # the budgets not given shrink all the same
+    assert SimBenchConfig(play_amounts="2.5,0,1,9").amounts() == [0.0, 1.0, 2.5]  # below the 5 min of play
     budgets = SimBenchConfig(quick=True, rollouts=5, tactile_epochs=7).resolved()
     assert (budgets.rollouts, budgets.tactile_epochs, budgets.image_epochs) == (5, 7, 2)  # given ones are kept
     # the studies run on the paper's tasks, those of --tasks among them, in the order of --tasks
