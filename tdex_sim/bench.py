@@ -299,6 +299,8 @@ def _tdex_with_tactile(
     from tdex_models.index import build_index
     from tdex_models.train import train
 
+    if not tasks:  # a study with no task of this run: no encoder to train
+        return []
     train(tactile, progress=False)
     checkpoint = Path(tactile.out) / "best"
     encoder = load_encoder(checkpoint)  # once: every task's T-Dex shares it
@@ -324,8 +326,6 @@ def _representation_study(
 ) -> list[Cell]:
     """T-Dex with each tactile ablation of the model issue in place of the BYOL encoder (same play data)."""
     study: list[Cell] = []
-    if not tasks:
-        return study
     for representation in run.representation_list():
         tactile = replace(byol, out=models / f"tactile_{representation}", architecture=representation)
         study += _tdex_with_tactile(run, tasks, encoders, models, tactile, f"T-Dex {representation}", progress)
@@ -345,8 +345,6 @@ def _play_amount_study(
     from tdex_models.plots import success_vs_play
 
     study: list[Cell] = []
-    if not tasks:
-        return study
     for minutes in run.amounts():
         # 0 minutes: no play at all, the encoder as initialised from the same seed
         epochs = byol.epochs if minutes else 0
